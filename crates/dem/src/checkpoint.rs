@@ -1,5 +1,6 @@
 //! Checkpoint/restart of the whole state: particles (incl. the last forces,
-//! which the next half-step needs), contact list with history (its order fixes
+//! which the next half-step needs), clump bodies, mesh tools (pose, schedule
+//! progress, candidates, contact history), contact list with history (its order fixes
 //! every later force sum), neighbour reference positions, counters. The engine
 //! draws no random numbers, so there is no RNG state to save.
 //!
@@ -13,15 +14,18 @@ use std::path::Path;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
+use crate::clump::ClumpBodies;
 use crate::error::{DemError, Result};
 use crate::material::MaterialTable;
 use crate::neighbor::ContactList;
 use crate::particles::ParticleStore;
 use crate::sim::{SimConfig, Simulation};
+use crate::tool::Tool;
 use crate::wall::Wall;
 
 pub const MAGIC: &[u8; 16] = b"SOILBIN-DEM-CKPT";
-pub const VERSION: u32 = 1;
+/// 2: clumps, mesh tools (pose, schedule progress, contact history).
+pub const VERSION: u32 = 2;
 
 /// Everything needed to continue bit-identically.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -32,6 +36,8 @@ pub struct State {
     pub force_n: Vec<DVec3>,
     pub torque_nm: Vec<DVec3>,
     pub walls: Vec<Wall>,
+    pub clumps: ClumpBodies,
+    pub tools: Vec<Tool>,
     pub contacts: ContactList,
     pub reference_position_m: Vec<DVec3>,
     pub dt_s: f64,
@@ -52,6 +58,8 @@ pub fn to_bytes(sim: &Simulation) -> Vec<u8> {
         force_n: sim.particles.force_n.clone(),
         torque_nm: sim.particles.torque_nm.clone(),
         walls: sim.walls.clone(),
+        clumps: sim.clumps.clone(),
+        tools: sim.tools.clone(),
         contacts: sim.contacts.clone(),
         reference_position_m: sim.reference_positions().to_vec(),
         dt_s: sim.dt_s,

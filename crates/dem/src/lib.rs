@@ -6,9 +6,11 @@
 //! suite that `soilbin verify` and the tests both run is [`verify`].
 
 pub mod checkpoint;
+pub mod clump;
 pub mod contact;
 pub mod data_file;
 pub mod error;
+pub mod insert;
 pub mod material;
 pub mod neighbor;
 pub mod output;
@@ -17,6 +19,7 @@ pub mod settle;
 pub mod sim;
 pub mod timestep;
 pub mod timing;
+pub mod tool;
 pub mod verify;
 pub mod wall;
 

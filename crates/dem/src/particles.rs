@@ -52,6 +52,10 @@ pub struct ParticleStore {
     pub position_m: Vec<DVec3>,
     pub velocity_m_per_s: Vec<DVec3>,
     pub angular_velocity_rad_per_s: Vec<DVec3>,
+    /// Clump index of a member sphere, [`crate::clump::NO_CLUMP`] for a free sphere.
+    pub clump: Vec<u32>,
+    /// Centre of a member sphere in its clump's body frame, m (zero for free spheres).
+    pub body_offset_m: Vec<DVec3>,
     /// Force and torque of the current step (contacts + body forces).
     #[serde(skip)]
     pub force_n: Vec<DVec3>,
@@ -109,7 +113,29 @@ impl ParticleStore {
             .push(s.angular_velocity_rad_per_s);
         self.force_n.push(DVec3::ZERO);
         self.torque_nm.push(DVec3::ZERO);
+        self.clump.push(crate::clump::NO_CLUMP);
+        self.body_offset_m.push(DVec3::ZERO);
         Ok(())
+    }
+
+    /// Turn the last pushed sphere into a member of clump `clump` (body `body`):
+    /// it carries the clump's mass (contact effective mass = the body's, as in
+    /// EDEM) and the smallest principal moment (bounds of the rolling torque).
+    pub(crate) fn make_last_member(
+        &mut self,
+        clump: u32,
+        body: u32,
+        offset_m: DVec3,
+        clump_mass_kg: f64,
+        smallest_moment_kg_m2: f64,
+    ) {
+        let k = self.len() - 1;
+        self.clump[k] = clump;
+        self.body[k] = body;
+        self.body_offset_m[k] = offset_m;
+        self.mass_kg[k] = clump_mass_kg;
+        self.inv_mass_per_kg[k] = 1.0 / clump_mass_kg;
+        self.inv_inertia_per_kg_m2[k] = 1.0 / smallest_moment_kg_m2;
     }
 
     /// Reorder all arrays by `order` (new index k takes old index order[k]);
@@ -133,6 +159,8 @@ impl ParticleStore {
         apply(&mut self.angular_velocity_rad_per_s, order, &mut s.vectors);
         apply(&mut self.force_n, order, &mut s.vectors);
         apply(&mut self.torque_nm, order, &mut s.vectors);
+        apply(&mut self.clump, order, &mut s.u32s);
+        apply(&mut self.body_offset_m, order, &mut s.vectors);
     }
 
     /// Index of the particle with stable id `id` (linear scan; for tests and tools).
@@ -140,10 +168,15 @@ impl ParticleStore {
         self.id.iter().position(|&x| x == id)
     }
 
-    /// Translational + rotational kinetic energy, J (fixed summation order).
+    /// Translational + rotational kinetic energy of the free spheres (clump
+    /// members excluded: see [`crate::clump::ClumpBodies::kinetic_energy_j`]), J
+    /// (fixed summation order).
     pub fn kinetic_energy_j(&self) -> f64 {
         let mut e = 0.0;
         for k in 0..self.len() {
+            if self.clump[k] != crate::clump::NO_CLUMP {
+                continue;
+            }
             e += 0.5 * self.mass_kg[k] * self.velocity_m_per_s[k].length_squared()
                 + 0.5 * self.angular_velocity_rad_per_s[k].length_squared()
                     / self.inv_inertia_per_kg_m2[k];

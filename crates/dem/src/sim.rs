@@ -15,6 +15,9 @@ use glam::DVec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use geometry::ClumpTemplate;
+
+use crate::clump::{clump_members, ClumpBodies, ClumpSpec, NO_CLUMP};
 use crate::contact::{self, ContactForces, ContactKinematics, ContactModels, StoredHistory};
 use crate::error::{DemError, Result};
 use crate::material::{MaterialTable, RollingModel};
@@ -22,6 +25,7 @@ use crate::neighbor::{self, Adjacency, ContactList, NeighborScratch, PairEntry, 
 use crate::particles::{ParticleStore, SphereSpec};
 use crate::timestep;
 use crate::timing::{Stage, StageTimers};
+use crate::tool::{check_tool_in_domain, Tool, ToolSpec};
 use crate::wall::Wall;
 
 /// Run settings.
@@ -88,6 +92,18 @@ impl SlotWriter {
     }
 }
 
+/// Everything placed in a simulation at the start.
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    /// Free spheres (each its own body).
+    pub spheres: Vec<SphereSpec>,
+    /// Clump templates (mass properties per unit density, members in the body frame).
+    pub clump_templates: Vec<ClumpTemplate>,
+    pub clumps: Vec<ClumpSpec>,
+    pub walls: Vec<Wall>,
+    pub tools: Vec<ToolSpec>,
+}
+
 /// The whole simulation state plus reusable buffers.
 #[derive(Debug)]
 pub struct Simulation {
@@ -95,6 +111,10 @@ pub struct Simulation {
     pub materials: MaterialTable,
     pub particles: ParticleStore,
     pub walls: Vec<Wall>,
+    /// Rigid multi-sphere bodies; their member spheres are in `particles`.
+    pub clumps: ClumpBodies,
+    /// Triangle-mesh tools with prescribed motion.
+    pub tools: Vec<Tool>,
     pub contacts: ContactList,
     pub dt_s: f64,
     pub rayleigh_time_s: f64,
@@ -108,16 +128,19 @@ pub struct Simulation {
     pub timers: StageTimers,
     pub(crate) reference_position_m: Vec<DVec3>,
     pub(crate) overlap_warned: bool,
-    extra_m: f64,
+    pub(crate) extra_m: f64,
     adjacency: Adjacency,
     scratch: NeighborScratch,
     pair_forces: Vec<ISide>,
     pair_j_side: Vec<JSide>,
     wall_forces: Vec<ContactForces>,
     /// |ω| per particle (refreshed by the first half-step), rad/s.
-    spin_rad_per_s: Vec<f64>,
+    pub(crate) spin_rad_per_s: Vec<f64>,
     /// I/(dt·n) per particle, n = its contact candidates (refreshed at rebuilds), N·m·s.
-    spin_stop_nm_s: Vec<f64>,
+    pub(crate) spin_stop_nm_s: Vec<f64>,
+    /// Force and torque of the tools on each particle this step (zero off the tools).
+    pub(crate) tool_force_n: Vec<DVec3>,
+    pub(crate) tool_torque_nm: Vec<DVec3>,
 }
 
 /// Largest overlap allowed at set-up and before a run warns, as a fraction of the radius.
@@ -132,6 +155,26 @@ impl Simulation {
         spheres: &[SphereSpec],
         walls: Vec<Wall>,
     ) -> Result<Self> {
+        Self::from_scene(
+            config,
+            materials,
+            Scene {
+                spheres: spheres.to_vec(),
+                walls,
+                ..Scene::default()
+            },
+        )
+    }
+
+    /// [`Simulation::new`] for a whole scene: free spheres, clumps and tools.
+    pub fn from_scene(config: SimConfig, materials: MaterialTable, scene: Scene) -> Result<Self> {
+        let Scene {
+            spheres: free_spheres,
+            clump_templates,
+            clumps: clump_specs,
+            walls,
+            tools: tool_specs,
+        } = scene;
         if !config.gravity_m_per_s2.is_finite() {
             return Err(DemError::invalid("gravity_m_per_s2", "not finite"));
         }
@@ -162,6 +205,8 @@ impl Simulation {
                 ));
             }
         }
+        let (spheres, clumps, members) =
+            clump_members(&free_spheres, &clump_templates, &clump_specs, &materials)?;
         let particle_materials: Vec<usize> = spheres.iter().map(|s| s.material).collect();
         let rigid_ok: Vec<usize> = wall_materials
             .iter()
@@ -170,8 +215,19 @@ impl Simulation {
             .collect();
         materials.validate(&rigid_ok)?;
         let mut particles = ParticleStore::default();
-        for s in spheres {
+        for (k, s) in spheres.iter().enumerate() {
             particles.push(s, &materials)?;
+            if let Some(m) = members.get(k.wrapping_sub(free_spheres.len())) {
+                particles.make_last_member(m.0, m.1, m.2, m.3, m.4);
+            }
+        }
+        let mut clumps = clumps;
+        clumps.refresh_members(&particles.clump, &particles.id);
+        let mut tools = Vec::with_capacity(tool_specs.len());
+        for spec in tool_specs {
+            let t = Tool::new(spec, &materials)?;
+            check_tool_in_domain(&t, &walls)?;
+            tools.push(t);
         }
         for (k, s) in spheres.iter().enumerate() {
             for w in &walls {
@@ -212,6 +268,8 @@ impl Simulation {
             particles,
             wall_force_n: vec![DVec3::ZERO; walls.len()],
             walls,
+            clumps,
+            tools,
             contacts: ContactList::default(),
             dt_s: dt,
             rayleigh_time_s: rayleigh,
@@ -229,6 +287,8 @@ impl Simulation {
             wall_forces: Vec::new(),
             spin_rad_per_s: Vec::new(),
             spin_stop_nm_s: Vec::new(),
+            tool_force_n: vec![DVec3::ZERO; n],
+            tool_torque_nm: vec![DVec3::ZERO; n],
         };
         // room for a dense packing (about 3.5 candidates per sphere in a half list)
         neighbor::reserve(&mut sim.contacts, &mut sim.scratch, 5 * n + 1024, n + 64);
@@ -248,7 +308,10 @@ impl Simulation {
             }
         }
         sim.compute_contact_forces();
+        sim.tool_contacts();
         sim.gather(false)?;
+        sim.apply_tool_forces(false);
+        sim.clump_forces(false)?;
         sim.wall_reactions();
         Ok(sim)
     }
@@ -267,6 +330,8 @@ impl Simulation {
             materials: parts.materials,
             particles: parts.particles,
             walls: parts.walls,
+            clumps: parts.clumps,
+            tools: parts.tools,
             contacts: parts.contacts,
             dt_s: parts.dt_s,
             rayleigh_time_s: parts.rayleigh_time_s,
@@ -285,7 +350,17 @@ impl Simulation {
             wall_forces: Vec::new(),
             spin_rad_per_s: Vec::new(),
             spin_stop_nm_s: Vec::new(),
+            tool_force_n: Vec::new(),
+            tool_torque_nm: Vec::new(),
         };
+        let n = sim.particles.len();
+        sim.tool_force_n.resize(n, DVec3::ZERO);
+        sim.tool_torque_nm.resize(n, DVec3::ZERO);
+        sim.clumps
+            .refresh_members(&sim.particles.clump, &sim.particles.id);
+        for t in &mut sim.tools {
+            t.restore();
+        }
         sim.refresh_spin();
         sim.adjacency.build(sim.particles.len(), &sim.contacts);
         sim.refresh_spin_stop();
@@ -355,6 +430,11 @@ impl Simulation {
         self.reference_position_m.clear();
         self.reference_position_m
             .extend_from_slice(&self.particles.position_m);
+        if sort && !self.clumps.is_empty() {
+            self.clumps
+                .refresh_members(&self.particles.clump, &self.particles.id);
+        }
+        self.scan_tools(true);
         self.pair_forces
             .resize(self.contacts.pairs.len(), ISide::default());
         self.pair_j_side
@@ -406,6 +486,10 @@ impl Simulation {
                 (*x - *x0).length_squared()
             })
             .reduce(|| 0.0, f64::max);
+        let max_disp2 = max_disp2.max(self.clump_first_half());
+        for t in &mut self.tools {
+            t.advance(dt);
+        }
         self.timers.add(Stage::FirstHalf, t0);
 
         let t0 = Instant::now();
@@ -425,6 +509,7 @@ impl Simulation {
                 }
             }
         }
+        self.scan_tools(false);
         self.timers.add(Stage::Neighbor, t0);
 
         let t0 = Instant::now();
@@ -432,9 +517,15 @@ impl Simulation {
         self.timers.add(Stage::ContactForce, t0);
 
         let t0 = Instant::now();
+        self.tool_contacts();
+        self.timers.add(Stage::Tools, t0);
+
+        let t0 = Instant::now();
         self.step += 1;
         self.time_s += self.dt_s;
         self.gather(true)?;
+        self.apply_tool_forces(true);
+        self.clump_forces(true)?;
         self.timers.add(Stage::GatherIntegrate, t0);
 
         let t0 = Instant::now();
@@ -651,10 +742,12 @@ impl Simulation {
             .zip(p.angular_velocity_rad_per_s.par_iter_mut())
             .zip(p.mass_kg.par_iter())
             .zip(p.inv_inertia_per_kg_m2.par_iter())
+            .zip(p.clump.par_iter())
             .enumerate()
             .with_min_len(1024)
-            .for_each(|(k, (((((f, t), v), w), m), ii))| {
-                let mut force = *m * g;
+            .for_each(|(k, ((((((f, t), v), w), m), ii), c))| {
+                // gravity acts once on a clump's body, not on its members
+                let mut force = if *c == NO_CLUMP { *m * g } else { DVec3::ZERO };
                 let mut torque = DVec3::ZERO;
                 // fixed order: pairs as body i, pairs as body j, walls
                 let [a, n] = adj.i_run[k];
@@ -765,17 +858,48 @@ impl Simulation {
         e
     }
 
-    /// Gravitational potential energy −Σ m g·x, J.
+    /// Gravitational potential energy −Σ m g·x over bodies (free spheres and clumps), J.
     pub fn potential_energy_j(&self) -> f64 {
         let g = self.config.gravity_m_per_s2;
         let p = &self.particles;
+        let c = &self.clumps;
         (0..p.len())
+            .filter(|&k| p.clump[k] == NO_CLUMP)
             .map(|k| -p.mass_kg[k] * g.dot(p.position_m[k]))
-            .sum()
+            .sum::<f64>()
+            + (0..c.len())
+                .map(|k| -c.mass_kg[k] * g.dot(c.position_m[k]))
+                .sum::<f64>()
     }
 
+    /// Kinetic energy of all bodies (free spheres and clumps), J.
     pub fn kinetic_energy_j(&self) -> f64 {
-        self.particles.kinetic_energy_j()
+        self.particles.kinetic_energy_j() + self.clumps.kinetic_energy_j()
+    }
+
+    /// Total linear momentum of all bodies, kg·m/s (fixed summation order).
+    pub fn momentum_kg_m_per_s(&self) -> DVec3 {
+        let p = &self.particles;
+        let mut total = DVec3::ZERO;
+        for k in 0..p.len() {
+            if p.clump[k] == NO_CLUMP {
+                total += p.mass_kg[k] * p.velocity_m_per_s[k];
+            }
+        }
+        for c in 0..self.clumps.len() {
+            total += self.clumps.mass_kg[c] * self.clumps.velocity_m_per_s[c];
+        }
+        total
+    }
+
+    /// Total mass of all bodies, kg.
+    pub fn total_mass_kg(&self) -> f64 {
+        let p = &self.particles;
+        (0..p.len())
+            .filter(|&k| p.clump[k] == NO_CLUMP)
+            .map(|k| p.mass_kg[k])
+            .sum::<f64>()
+            + self.clumps.mass_kg.iter().sum::<f64>()
     }
 
     /// Index of the particle with stable id `id`.
@@ -807,6 +931,8 @@ impl Simulation {
             out.extend_from_slice(&id.to_le_bytes());
         }
         out.extend(postcard::to_allocvec(&self.contacts).expect("serialise contacts"));
+        out.extend(postcard::to_allocvec(&self.clumps).expect("serialise clumps"));
+        out.extend(postcard::to_allocvec(&self.tools).expect("serialise tools"));
         out.extend_from_slice(&self.step.to_le_bytes());
         out
     }

@@ -12,6 +12,8 @@ pub enum Stage {
     Neighbor,
     /// Per-contact forces into the contact-indexed buffer.
     ContactForce,
+    /// Sphere–triangle contacts of the mesh tools.
+    Tools,
     /// Fixed-order gather per particle + body forces + second half kick.
     GatherIntegrate,
     /// Wall reactions and diagnostics.
@@ -20,10 +22,11 @@ pub enum Stage {
     Output,
 }
 
-pub const STAGES: [Stage; 6] = [
+pub const STAGES: [Stage; 7] = [
     Stage::FirstHalf,
     Stage::Neighbor,
     Stage::ContactForce,
+    Stage::Tools,
     Stage::GatherIntegrate,
     Stage::Walls,
     Stage::Output,
@@ -35,6 +38,7 @@ impl Stage {
             Stage::FirstHalf => "first_half_step",
             Stage::Neighbor => "neighbor_rebuild",
             Stage::ContactForce => "contact_forces",
+            Stage::Tools => "tool_contacts",
             Stage::GatherIntegrate => "gather_second_half",
             Stage::Walls => "wall_reactions",
             Stage::Output => "output",
@@ -45,7 +49,7 @@ impl Stage {
 /// Accumulated wall time per stage.
 #[derive(Clone, Debug, Default)]
 pub struct StageTimers {
-    pub totals: [Duration; 6],
+    pub totals: [Duration; 7],
 }
 
 impl StageTimers {

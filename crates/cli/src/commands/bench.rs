@@ -10,6 +10,8 @@ use dem::settle::{self, Variant};
 
 use super::SOILBIN_VERSION;
 
+mod blade;
+
 /// Options of `soilbin bench`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
@@ -21,8 +23,8 @@ pub struct Args {
 enum Case {
     /// Spheres settling from the peers' jittered lattice into an open box.
     Settle(SettleArgs),
-    /// A blade through a settled bed (needs triangle-mesh tools: next issue).
-    Blade(BladeArgs),
+    /// The peers' box blade ploughing through their settled bed (force on the blade, throughput).
+    Blade(blade::BladeArgs),
 }
 
 #[derive(clap::Args, Debug)]
@@ -69,20 +71,10 @@ struct SettleArgs {
     json: bool,
 }
 
-#[derive(clap::Args, Debug)]
-struct BladeArgs {
-    #[arg(long)]
-    steps: Option<u64>,
-    #[arg(long)]
-    threads: Option<usize>,
-    #[arg(long)]
-    json: bool,
-}
-
 pub fn run(args: Args) -> anyhow::Result<()> {
     match args.case {
         Case::Settle(a) => settle_bench(a),
-        Case::Blade(_) => bail!("bench blade: the blade case needs triangle-mesh tools, which are not in the engine yet"),
+        Case::Blade(a) => blade::run(a),
     }
 }
 

@@ -1,0 +1,501 @@
+//! `soilbin bench blade`: the `blade` case of `shared/peers/`. The settled bed
+//! (`data/bed.data`, 24 795 spheres) in its 1.197 × 0.609 m box, the box blade of
+//! `data/blade.stl` (0.03 × 0.2 × 0.4 m) placed exactly as the peers' `run.sh`
+//! places it, the spheres in its start slot deleted exactly as LIGGGHTS's
+//! `region slot` + `delete_atoms` does, then +0.83 m/s in x for 2400 steps.
+//! Reports throughput and the force of the particles on the blade every
+//! 10 steps, with its mean over the peers' reference window.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context};
+use dem::data_file::DataFile;
+use dem::settle::{self, Variant};
+use dem::tool::{Axis, MotionSegment, Pose, ToolSpec};
+use glam::DVec3;
+
+use super::{peak_rss_mib, peers_dir, SOILBIN_VERSION};
+
+/// Steps of the peers' run (0.738 s at dt = 3.07373e-4 s).
+pub const STEPS: u64 = 2400;
+pub const SPEED_M_PER_S: f64 = 0.83;
+/// Lower edge of the blade below the bed top.
+pub const DEPTH_M: f64 = 0.15;
+/// Rear face (−x side) of the blade at the start.
+pub const REAR_X_M: f64 = 0.15;
+/// Blade box, x (thickness) × y (width) × z (height).
+pub const BLADE_SIZE_M: [f64; 3] = [0.03, 0.2, 0.4];
+/// `run.sh` clears a slot 10.5 mm (R + 0.5 mm) beyond every blade face but the top.
+pub const SLOT_MARGIN_M: f64 = 0.0105;
+/// The peers README's reference window for the mean blade force (steady ploughing).
+pub const WINDOW_S: (f64, f64) = (0.3, 0.738);
+/// The windows of `blade_force.py` (the README's blade force table).
+pub const README_WINDOWS_S: [(f64, f64); 2] = [(0.1, 0.3), (0.5, 0.74)];
+
+/// Options of `soilbin bench blade`.
+#[derive(clap::Args, Debug)]
+pub struct BladeArgs {
+    #[arg(long, default_value_t = STEPS)]
+    steps: u64,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// soft (G = 1e6 Pa, the peers' case), stiff (G = 1e8 Pa) or coh (soft + JKR between particles).
+    #[arg(long, default_value = "soft")]
+    variant: String,
+    /// Rolling friction: edem (constant torque on each body's own spin, R_i; default)
+    /// or liggghts (LIGGGHTS cdt: relative spin, R*).
+    #[arg(long, default_value = "edem")]
+    rolling: String,
+    /// Settled bed data file (default: shared/peers/data/bed.data).
+    #[arg(long, value_name = "FILE")]
+    data: Option<PathBuf>,
+    /// Blade STL (default: shared/peers/data/blade.stl; without it the same box is built in code).
+    #[arg(long, value_name = "FILE")]
+    stl: Option<PathBuf>,
+    /// CSV of the blade force (step, t_s, fx_n, fy_n, fz_n, contacts, blade_x_m), written at the end.
+    #[arg(long, value_name = "FILE")]
+    force_csv: Option<PathBuf>,
+    /// Steps between force samples (the peers print every 10).
+    #[arg(long, default_value_t = 10)]
+    force_every: u64,
+    /// Print the stage timings table to stderr.
+    #[arg(long)]
+    timings: bool,
+    #[arg(long)]
+    json: bool,
+}
+
+/// `format!("{x:.6}")` read back: what `run.sh` does to the bed top and the blade origin.
+fn round6(x: f64) -> f64 {
+    format!("{x:.6}").parse().expect("a formatted f64 parses")
+}
+
+/// Blade origin (lower rear corner, −x −y −z) and the slot of spheres to delete.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placement {
+    pub bed_top_m: f64,
+    pub origin_m: DVec3,
+    pub slot_lo_m: DVec3,
+    pub slot_hi_m: DVec3,
+}
+
+/// `run.sh blade`: ZTOP = max(z + R) to 6 decimals, BY0 = LY/2 − 0.1 and
+/// BZ0 = ZTOP − depth to 6 decimals; the slot is the blade ± 0.0105 m up to the
+/// box top. Same f64 operations in the same order, so the bounds are bit-equal
+/// to the ones LIGGGHTS reads.
+pub fn placement(bed: &DataFile) -> Placement {
+    let top = bed
+        .atoms
+        .iter()
+        .map(|a| a.position_m.z + 0.5 * a.diameter_m)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let bed_top_m = round6(top);
+    let ly = bed.box_hi_m.y - bed.box_lo_m.y;
+    let bx0 = REAR_X_M;
+    let by0 = round6(bed.box_lo_m.y + ly / 2.0 - 0.1);
+    let bz0 = round6(bed_top_m - DEPTH_M);
+    let r = SLOT_MARGIN_M;
+    let [tx, wy, _] = BLADE_SIZE_M;
+    Placement {
+        bed_top_m,
+        origin_m: DVec3::new(bx0, by0, bz0),
+        slot_lo_m: DVec3::new(bx0 - r, by0 - r, bz0 - r),
+        slot_hi_m: DVec3::new(bx0 + tx + r, by0 + wy + r, bed.box_hi_m.z),
+    }
+}
+
+/// LAMMPS `region block` membership: inclusive on every bound.
+fn in_slot(x: DVec3, p: &Placement) -> bool {
+    x.x >= p.slot_lo_m.x
+        && x.x <= p.slot_hi_m.x
+        && x.y >= p.slot_lo_m.y
+        && x.y <= p.slot_hi_m.y
+        && x.z >= p.slot_lo_m.z
+        && x.z <= p.slot_hi_m.z
+}
+
+/// The bed without the spheres whose centre lies in the slot; returns the deleted count.
+pub fn clear_slot(bed: &mut DataFile, p: &Placement) -> usize {
+    let before = bed.atoms.len();
+    bed.atoms.retain(|a| !in_slot(a.position_m, p));
+    before - bed.atoms.len()
+}
+
+/// One force sample (force of the particles on the blade, world frame).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ForceSample {
+    pub step: u64,
+    /// step × dt, as LIGGGHTS's `elapsed*dt`.
+    pub time_s: f64,
+    pub force_n: DVec3,
+    pub contacts: u32,
+    pub blade_x_m: f64,
+}
+
+/// Mean force over samples with lo ≤ t < hi (`blade_force.py`'s rule) and their count.
+pub fn window_mean(samples: &[ForceSample], lo_s: f64, hi_s: f64) -> Option<(DVec3, usize)> {
+    let sel: Vec<&ForceSample> = samples
+        .iter()
+        .filter(|s| s.time_s >= lo_s && s.time_s < hi_s)
+        .collect();
+    if sel.is_empty() {
+        return None;
+    }
+    let sum = sel.iter().fold(DVec3::ZERO, |a, s| a + s.force_n);
+    Some((sum / sel.len() as f64, sel.len()))
+}
+
+fn write_force_csv(path: &Path, samples: &[ForceSample]) -> anyhow::Result<()> {
+    let mut s = String::from("step,t_s,fx_n,fy_n,fz_n,contacts,blade_x_m\n");
+    for r in samples {
+        s.push_str(&format!(
+            "{},{:.8e},{:.10e},{:.10e},{:.10e},{},{:.8e}\n",
+            r.step, r.time_s, r.force_n.x, r.force_n.y, r.force_n.z, r.contacts, r.blade_x_m
+        ));
+    }
+    let mut f = std::fs::File::create(path)
+        .with_context(|| format!("force_csv: cannot create {}", path.display()))?;
+    f.write_all(s.as_bytes())
+        .with_context(|| format!("force_csv: cannot write {}", path.display()))?;
+    Ok(())
+}
+
+/// The blade mesh in its local frame (origin at the lower rear corner).
+fn blade_mesh(stl: Option<&Path>) -> anyhow::Result<(geometry::TriangleMesh, String)> {
+    let default = peers_dir().map(|d| d.join("data/blade.stl"));
+    let path = stl
+        .map(Path::to_path_buf)
+        .or(default.filter(|p| p.is_file()));
+    let (mesh, source) = match path {
+        Some(p) => (
+            geometry::read_stl(&p).with_context(|| format!("stl: {}", p.display()))?,
+            p.display().to_string(),
+        ),
+        None => (
+            geometry::TriangleMesh::axis_aligned_box(DVec3::ZERO, DVec3::from(BLADE_SIZE_M))?,
+            "built-in box 0.03 x 0.2 x 0.4 m".to_string(),
+        ),
+    };
+    let (lo, hi) = mesh.bounds();
+    let size = DVec3::from(BLADE_SIZE_M);
+    if lo.abs().max_element() > 1e-9 || (hi - size).abs().max_element() > 1e-9 {
+        bail!(
+            "stl: {source} spans {lo} .. {hi} m; the peers' blade is the box 0 .. {size} m (run.sh's slot assumes it)"
+        );
+    }
+    for w in mesh.warnings() {
+        eprintln!("warning: blade mesh: {w:?}");
+    }
+    Ok((mesh, source))
+}
+
+/// The simulation with the blade as tool 0.
+fn build(
+    bed: &DataFile,
+    variant: Variant,
+    config: dem::SimConfig,
+    tool: ToolSpec,
+) -> anyhow::Result<dem::Simulation> {
+    // settle::build sets the peers' skin, gravity and dt = 0.2 T_R, box walls of material 1
+    let mut sim = settle::build(bed, variant, config)?;
+    let _ = (&mut sim, tool);
+    bail!("bench blade: needs dem::sim::Scene with tools (not landed in the engine yet)")
+}
+
+/// What the run reads from the blade after a step.
+struct BladeState {
+    load: dem::tool::ToolLoad,
+    bounds: (DVec3, DVec3),
+    origin_m: DVec3,
+}
+
+fn blade_state(_sim: &dem::Simulation) -> BladeState {
+    unreachable!("build() refuses to run without tools")
+}
+
+pub fn run(a: BladeArgs) -> anyhow::Result<()> {
+    let variant = Variant::parse(&a.variant)?;
+    if a.force_every == 0 {
+        bail!("invalid force-every: 0 (must be at least 1)");
+    }
+    let rolling = match a.rolling.as_str() {
+        "edem" => dem::RollingModel::ConstantTorque,
+        "liggghts" => dem::RollingModel::RelativeConstantTorque,
+        other => bail!("invalid rolling: '{other}' (expected edem or liggghts)"),
+    };
+    let t_setup = Instant::now();
+    let data_path = match &a.data {
+        Some(p) => p.clone(),
+        None => peers_dir()
+            .map(|d| d.join("data/bed.data"))
+            .filter(|p| p.is_file())
+            .context("data: shared/peers/data/bed.data not found (pass --data FILE or set SOILBIN_PEERS)")?,
+    };
+    let mut bed = dem::data_file::read(&data_path)?;
+    let bed_particles = bed.atoms.len();
+    let place = placement(&bed);
+    let deleted = clear_slot(&mut bed, &place);
+    let (mesh, stl_source) = blade_mesh(a.stl.as_deref())?;
+    let end_x = bed.box_hi_m.x - BLADE_SIZE_M[0] - settle::RADIUS_M;
+    let tool = ToolSpec {
+        name: "blade".into(),
+        mesh,
+        // material 1: the peers' wall material, same data as the particles (LIGGGHTS type 1)
+        material: 1,
+        pose: Pose::at(place.origin_m),
+        // torque about the lower rear corner
+        reference_point_local_m: DVec3::ZERO,
+        // LIGGGHTS moves the mesh for ever; here it stops a radius short of the far wall
+        segments: vec![MotionSegment::translate_until(
+            DVec3::new(SPEED_M_PER_S, 0.0, 0.0),
+            Axis::X,
+            end_x,
+        )],
+    };
+    let cfg = dem::SimConfig {
+        models: dem::ContactModels {
+            rolling,
+            ..Default::default()
+        },
+        ..dem::SimConfig::default()
+    };
+    let mut sim = dem::with_threads(a.threads, || build(&bed, variant, cfg, tool))??;
+    for w in &sim.warnings {
+        eprintln!("warning: {w}");
+    }
+    sim.warnings.clear();
+    let n = sim.particles.len();
+    eprintln!(
+        "blade {}: bed {} spheres ({}), {} deleted in the slot, N = {}; blade origin {} m (bed top {} m), {} m/s in x; dt = {:.6e} s, {} steps",
+        variant.name(),
+        bed_particles,
+        data_path.display(),
+        deleted,
+        n,
+        place.origin_m,
+        place.bed_top_m,
+        SPEED_M_PER_S,
+        sim.dt_s,
+        a.steps
+    );
+    let setup_s = t_setup.elapsed().as_secs_f64();
+    let threads = dem::with_threads(a.threads, dem::current_threads)?;
+    let every = a.force_every;
+    let dt = sim.dt_s;
+    let mut samples: Vec<ForceSample> = Vec::with_capacity((a.steps / every + 1) as usize);
+    let mut inside_max = 0usize;
+    let mut output_s = 0.0;
+    let start_step = sim.step;
+    let t_loop = Instant::now();
+    dem::with_threads(a.threads, || -> anyhow::Result<()> {
+        for k in 1..=a.steps {
+            sim.step_once()?;
+            if k % every == 0 {
+                let t_out = Instant::now();
+                let tool = blade_state(&sim);
+                let (lo, hi) = tool.bounds;
+                // a centre inside the blade means a sphere went through a face
+                let inside = sim
+                    .particles
+                    .position_m
+                    .iter()
+                    .filter(|x| x.cmpgt(lo).all() && x.cmplt(hi).all())
+                    .count();
+                inside_max = inside_max.max(inside);
+                samples.push(ForceSample {
+                    step: k,
+                    time_s: k as f64 * dt,
+                    force_n: tool.load.force_n,
+                    contacts: tool.load.contacts,
+                    blade_x_m: tool.origin_m.x,
+                });
+                output_s += t_out.elapsed().as_secs_f64();
+            }
+        }
+        Ok(())
+    })??;
+    let wall_s = t_loop.elapsed().as_secs_f64();
+    for w in &sim.warnings {
+        eprintln!("warning: {w}");
+    }
+    let steps_done = sim.step - start_step;
+    let ps = n as f64 * steps_done as f64 / wall_s;
+    if let Some(p) = &a.force_csv {
+        write_force_csv(p, &samples)?;
+    }
+    if a.timings {
+        let mut t = sim.timers.clone();
+        t.totals[dem::timing::Stage::Output as usize] =
+            std::time::Duration::from_secs_f64(output_s);
+        eprint!("{}", t.table());
+        eprintln!("neighbour rebuilds: {}", sim.rebuilds);
+    }
+    let win = window_mean(&samples, WINDOW_S.0, WINDOW_S.1);
+    let mut stage_s = serde_json::Map::new();
+    for st in dem::timing::STAGES {
+        let v = if st == dem::timing::Stage::Output {
+            output_s
+        } else {
+            sim.timers.seconds(st)
+        };
+        stage_s.insert(st.name().to_string(), serde_json::json!(v));
+    }
+    let readme_windows: Vec<serde_json::Value> = README_WINDOWS_S
+        .iter()
+        .map(|&(lo, hi)| {
+            let m = window_mean(&samples, lo, hi);
+            serde_json::json!({
+                "t_lo_s": lo, "t_hi_s": hi,
+                "mean_fx_n": m.map(|m| m.0.x), "mean_fy_n": m.map(|m| m.0.y), "mean_fz_n": m.map(|m| m.0.z),
+            })
+        })
+        .collect();
+    let fx = samples.iter().map(|s| s.force_n.x);
+    let fx_min = fx.clone().fold(f64::INFINITY, f64::min);
+    let fx_max = fx.fold(f64::NEG_INFINITY, f64::max);
+    let max_jump = samples
+        .windows(2)
+        .map(|w| (w[1].force_n.x - w[0].force_n.x).abs())
+        .fold(0.0, f64::max);
+    let tool = blade_state(&sim);
+    let out = serde_json::json!({
+        "soilbin_version": SOILBIN_VERSION,
+        "case": "blade",
+        "variant": variant.name(),
+        "rolling": format!("{:?}", sim.config.models.rolling),
+        "particles": n,
+        "bed_particles": bed_particles,
+        "particles_deleted": deleted,
+        "steps": steps_done,
+        "threads": threads,
+        "dt_s": dt,
+        "rayleigh_time_s": sim.rayleigh_time_s,
+        "wall_s": wall_s,
+        "setup_s": setup_s,
+        "particle_steps_per_s": ps,
+        "mean_fx_window_n": win.map(|w| w.0.x),
+        "mean_fy_window_n": win.map(|w| w.0.y),
+        "mean_fz_window_n": win.map(|w| w.0.z),
+        "window": {"t_lo_s": WINDOW_S.0, "t_hi_s": WINDOW_S.1, "samples": win.map_or(0, |w| w.1)},
+        "readme_windows": readme_windows,
+        "force_every_steps": every,
+        "fx_min_n": fx_min,
+        "fx_max_n": fx_max,
+        "fx_max_jump_between_samples_n": max_jump,
+        "particles_inside_blade_max": inside_max,
+        "blade": {
+            "origin_start_m": place.origin_m.to_array(),
+            "origin_end_m": tool.origin_m.to_array(),
+            "bed_top_m": place.bed_top_m,
+            "speed_m_per_s": SPEED_M_PER_S,
+            "stl": stl_source,
+        },
+        "blade_contacts_end": tool.load.contacts,
+        "contacts_end": sim.pair_contacts_touching(),
+        "kinetic_energy_end_j": sim.kinetic_energy_j(),
+        "peak_rss_mib": peak_rss_mib(),
+        "neighbor_rebuilds": sim.rebuilds,
+        "data_source": data_path.display().to_string(),
+        "force_csv": a.force_csv.as_ref().map(|p| p.display().to_string()),
+        "stage_s": stage_s,
+    });
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        let fmt = |v: Option<f64>| v.map_or("n/a".to_string(), |x| format!("{x:.1}"));
+        println!(
+            "blade {} N={} steps={} threads={} dt={:.6e} s wall={:.2} s  {:.3e} particle-steps/s  mean Fx over t in [{}, {}) s = {} N  peak_rss={:.1} MiB",
+            variant.name(),
+            n,
+            steps_done,
+            threads,
+            dt,
+            wall_s,
+            ps,
+            WINDOW_S.0,
+            WINDOW_S.1,
+            fmt(win.map(|w| w.0.x)),
+            peak_rss_mib()
+        );
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use dem::data_file::Atom;
+
+    fn atom(id: u64, x: f64, y: f64, z: f64) -> Atom {
+        Atom {
+            id,
+            atom_type: 1,
+            diameter_m: 0.02,
+            density_kg_per_m3: 2050.0,
+            position_m: DVec3::new(x, y, z),
+        }
+    }
+
+    #[test]
+    fn placement_and_slot_follow_run_sh() {
+        // top sphere at z = 0.2775 -> bed top 0.2875, blade bottom 0.1375
+        let mut bed = DataFile {
+            box_lo_m: DVec3::ZERO,
+            box_hi_m: DVec3::new(1.197, 0.609, 0.615),
+            atoms: vec![
+                atom(1, 0.5, 0.1, 0.2775),
+                // on the slot's inclusive x bound 0.15 - 0.0105 and inside in y, z: deleted
+                atom(2, 0.15 - 0.0105, 0.3, 0.2),
+                // just outside the slot's lower z bound 0.1375 - 0.0105: kept
+                atom(3, 0.16, 0.3, 0.1269),
+                // inside, at the box top: deleted
+                atom(4, 0.16, 0.3, 0.615),
+                // outside in y (slot 0.194 .. 0.415): kept
+                atom(5, 0.16, 0.4151, 0.2),
+            ],
+        };
+        let p = placement(&bed);
+        assert_eq!(p.bed_top_m, 0.2875);
+        assert_eq!(p.origin_m, DVec3::new(0.15, 0.2045, 0.1375));
+        assert_eq!(p.slot_hi_m.z, 0.615);
+        assert!((p.slot_lo_m - DVec3::new(0.1395, 0.194, 0.127)).abs().max_element() < 1e-15);
+        assert!((p.slot_hi_m - DVec3::new(0.1905, 0.415, 0.615)).abs().max_element() < 1e-15);
+        assert_eq!(clear_slot(&mut bed, &p), 2);
+        let kept: Vec<u64> = bed.atoms.iter().map(|a| a.id).collect();
+        assert_eq!(kept, vec![1, 3, 5]);
+    }
+
+    #[test]
+    fn peers_bed_loses_the_185_spheres_liggghts_deletes() {
+        // the shipped bed; LIGGGHTS logs "Deleted 185 atoms, new total = 24610"
+        let Some(dir) = peers_dir() else {
+            eprintln!("shared/peers not found: skipped");
+            return;
+        };
+        let mut bed = dem::data_file::read(&dir.join("data/bed.data")).unwrap();
+        assert_eq!(bed.atoms.len(), 24_795);
+        let p = placement(&bed);
+        assert_eq!(p.bed_top_m, 0.287547); // bed.data.info's ZTOP
+        assert_eq!(clear_slot(&mut bed, &p), 185);
+        assert_eq!(bed.atoms.len(), 24_610);
+    }
+
+    #[test]
+    fn window_mean_uses_half_open_window() {
+        let s = |step: u64, t: f64, fx: f64| ForceSample {
+            step,
+            time_s: t,
+            force_n: DVec3::new(fx, 0.0, 2.0 * fx),
+            contacts: 0,
+            blade_x_m: 0.0,
+        };
+        let samples = [s(1, 0.2, 100.0), s(2, 0.3, -1.0), s(3, 0.5, -3.0), s(4, 0.738, 50.0)];
+        let (m, k) = window_mean(&samples, 0.3, 0.738).unwrap();
+        assert_eq!(k, 2);
+        assert_eq!(m, DVec3::new(-2.0, 0.0, -4.0));
+        assert!(window_mean(&samples, 0.8, 0.9).is_none());
+    }
+}

@@ -1,0 +1,469 @@
+//! Clumps: rigid bodies made of overlapping spheres (multi-sphere particles).
+//!
+//! Mass properties come from [`geometry::ClumpTemplate`] (exact for one and
+//! two spheres, adaptive quadrature otherwise; its error estimate is kept),
+//! expressed in the principal frame, so the inertia tensor is diagonal in the
+//! body frame. The member spheres live in the ordinary particle store (every
+//! contact law, wall and tool sees them as spheres); they share a body id, so
+//! the neighbour search never pairs two spheres of one clump.
+//!
+//! Integration (velocity Verlet on the body): the half-kicks act on the linear
+//! momentum and the world-frame angular momentum L; the orientation drifts by
+//! the exact flows of the free-rotor Hamiltonian's three principal parts,
+//! composed symmetrically (x ½dt, y ½dt, z dt, y ½dt, x ½dt; the
+//! "NO_SQUISH"/Dullweber–Leimkuhler–McLachlan splitting). It is symplectic,
+//! conserves L exactly when there is no torque and keeps the kinetic energy
+//! error bounded and O(dt²) (ω·dt ≪ 1 in DEM: far below 1e-6).
+//!
+//! The members' positions and velocities are set from the body after each
+//! drift and kick: x_s = X + q·o_s, v_s = V + ω × (q·o_s), ω_s = ω. Each member
+//! carries the clump's mass, so a contact's effective mass (and hence its
+//! damping and restitution) is the body's, as in EDEM. Gravity acts once on the
+//! body.
+
+use glam::{DQuat, DVec3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use geometry::ClumpTemplate;
+
+use crate::error::{DemError, Result};
+use crate::material::MaterialTable;
+use crate::particles::SphereSpec;
+use crate::sim::Simulation;
+
+/// One clump as the user places it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClumpSpec {
+    /// Index into the simulation's template list.
+    pub template: usize,
+    /// Centre of mass, m.
+    pub position_m: DVec3,
+    /// Body (principal) frame → world.
+    pub orientation: DQuat,
+    pub velocity_m_per_s: DVec3,
+    pub angular_velocity_rad_per_s: DVec3,
+    pub material: usize,
+}
+
+impl ClumpSpec {
+    pub fn at(template: usize, position_m: DVec3, orientation: DQuat, material: usize) -> Self {
+        ClumpSpec {
+            template,
+            position_m,
+            orientation,
+            velocity_m_per_s: DVec3::ZERO,
+            angular_velocity_rad_per_s: DVec3::ZERO,
+            material,
+        }
+    }
+}
+
+/// Marks a sphere that is its own body (not a clump member).
+pub const NO_CLUMP: u32 = u32::MAX;
+
+/// The clumps of a simulation, structure of arrays.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct ClumpBodies {
+    pub templates: Vec<ClumpTemplate>,
+    pub template: Vec<u32>,
+    pub mass_kg: Vec<f64>,
+    /// Principal moments (body x, y, z), kg·m².
+    pub principal_inertia_kg_m2: Vec<DVec3>,
+    pub position_m: Vec<DVec3>,
+    pub orientation: Vec<DQuat>,
+    pub velocity_m_per_s: Vec<DVec3>,
+    /// World frame, N·m·s.
+    pub angular_momentum_nms: Vec<DVec3>,
+    /// World frame (derived from L and the orientation), rad/s.
+    pub angular_velocity_rad_per_s: Vec<DVec3>,
+    /// Stable ids of the members: clump c owns ids first_id[c] .. first_id[c] + count.
+    pub first_member_id: Vec<u32>,
+    /// Force and torque (about the centre of mass) of the last step.
+    pub force_n: Vec<DVec3>,
+    pub torque_nm: Vec<DVec3>,
+    /// Member sphere indices per clump (CSR, in id order), refreshed after every
+    /// permutation of the particle store.
+    #[serde(skip)]
+    pub(crate) member_start: Vec<u32>,
+    #[serde(skip)]
+    pub(crate) members: Vec<u32>,
+}
+
+impl ClumpBodies {
+    pub fn len(&self) -> usize {
+        self.template.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.template.is_empty()
+    }
+
+    /// Member indices of clump `c` (valid after [`ClumpBodies::refresh_members`]).
+    #[inline]
+    pub fn members_of(&self, c: usize) -> &[u32] {
+        &self.members[self.member_start[c] as usize..self.member_start[c + 1] as usize]
+    }
+
+    /// Rebuild the member lists from the particles' clump ids and stable ids.
+    pub(crate) fn refresh_members(&mut self, clump_of: &[u32], ids: &[u32]) {
+        let n = self.len();
+        self.member_start.clear();
+        self.member_start.resize(n + 1, 0);
+        for &c in clump_of {
+            if c != NO_CLUMP {
+                self.member_start[c as usize + 1] += 1;
+            }
+        }
+        for c in 0..n {
+            self.member_start[c + 1] += self.member_start[c];
+        }
+        self.members.clear();
+        self.members
+            .resize(self.member_start[n] as usize, u32::MAX);
+        for (k, &c) in clump_of.iter().enumerate() {
+            if c != NO_CLUMP {
+                let slot = self.member_start[c as usize]
+                    + (ids[k] - self.first_member_id[c as usize]);
+                self.members[slot as usize] = k as u32;
+            }
+        }
+    }
+
+    /// Angular velocity (world) from L and the orientation.
+    #[inline]
+    pub fn omega_of(&self, c: usize) -> DVec3 {
+        angular_velocity(
+            self.orientation[c],
+            self.angular_momentum_nms[c],
+            self.principal_inertia_kg_m2[c],
+        )
+    }
+
+    /// Translational + rotational kinetic energy of all clumps, J.
+    pub fn kinetic_energy_j(&self) -> f64 {
+        let mut e = 0.0;
+        for c in 0..self.len() {
+            e += 0.5 * self.mass_kg[c] * self.velocity_m_per_s[c].length_squared()
+                + 0.5 * self.angular_velocity_rad_per_s[c].dot(self.angular_momentum_nms[c]);
+        }
+        e
+    }
+}
+
+/// World angular velocity of a body with principal moments `inertia` (body
+/// frame), orientation `q` (body → world) and world angular momentum `l`.
+#[inline]
+pub fn angular_velocity(q: DQuat, l_world: DVec3, inertia: DVec3) -> DVec3 {
+    q * ((q.inverse() * l_world) / inertia)
+}
+
+/// World angular momentum from a world angular velocity.
+#[inline]
+pub fn angular_momentum(q: DQuat, omega_world: DVec3, inertia: DVec3) -> DVec3 {
+    q * ((q.inverse() * omega_world) * inertia)
+}
+
+/// Orientation after a torque-free drift of `dt` with world angular momentum
+/// `l_world` held fixed (symmetric splitting of the free rotor, see module doc).
+#[inline]
+pub fn free_rotation(q: DQuat, l_world: DVec3, inertia: DVec3, dt: f64) -> DQuat {
+    let mut q = q;
+    let mut lb = q.inverse() * l_world;
+    let half = 0.5 * dt;
+    for (axis, h) in [(0, half), (1, half), (2, dt), (1, half), (0, half)] {
+        let (e, lk, ik) = match axis {
+            0 => (DVec3::X, lb.x, inertia.x),
+            1 => (DVec3::Y, lb.y, inertia.y),
+            _ => (DVec3::Z, lb.z, inertia.z),
+        };
+        let theta = lk / ik * h;
+        if theta != 0.0 {
+            let r = DQuat::from_axis_angle(e, theta);
+            q = q * r;
+            lb = r.inverse() * lb;
+        }
+    }
+    q.normalize()
+}
+
+/// Member data of one sphere: (clump, body id, body-frame offset, clump mass, smallest moment).
+pub(crate) type MemberData = (u32, u32, DVec3, f64, f64);
+
+/// Expand free spheres + clumps into the sphere list (free spheres first, then
+/// each clump's members in template order), the clump bodies and the member
+/// data of each member sphere (in the same order as the members in the list).
+pub(crate) fn clump_members(
+    free: &[SphereSpec],
+    templates: &[ClumpTemplate],
+    specs: &[ClumpSpec],
+    materials: &MaterialTable,
+) -> Result<(Vec<SphereSpec>, ClumpBodies, Vec<MemberData>)> {
+    let mut spheres = free.to_vec();
+    let mut bodies = ClumpBodies {
+        templates: templates.to_vec(),
+        ..ClumpBodies::default()
+    };
+    let mut members = Vec::new();
+    for (t, tpl) in templates.iter().enumerate() {
+        if tpl.spheres_body.is_empty() {
+            return Err(DemError::invalid(
+                format!("clump template {t}"),
+                "has no spheres",
+            ));
+        }
+        let m = tpl.principal_moments_per_density;
+        if !(tpl.volume_m3 > 0.0 && m.min_element() > 0.0 && m.is_finite()) {
+            return Err(DemError::invalid(
+                format!("clump template {t}"),
+                "has no positive volume and inertia",
+            ));
+        }
+    }
+    for (c, s) in specs.iter().enumerate() {
+        let field = |f: &str| format!("clump {c} {f}");
+        let Some(tpl) = templates.get(s.template) else {
+            return Err(DemError::invalid(
+                field("template"),
+                format!("{} (no such template)", s.template),
+            ));
+        };
+        if s.material >= materials.len() {
+            return Err(DemError::invalid(
+                field("material"),
+                format!("{} (no such material)", s.material),
+            ));
+        }
+        for (name, v) in [
+            ("position_m", s.position_m),
+            ("velocity_m_per_s", s.velocity_m_per_s),
+            ("angular_velocity_rad_per_s", s.angular_velocity_rad_per_s),
+        ] {
+            if !v.is_finite() {
+                return Err(DemError::invalid(field(name), format!("{v} (not finite)")));
+            }
+        }
+        if !s.orientation.is_finite() || (s.orientation.length() - 1.0).abs() > 1e-9 {
+            return Err(DemError::invalid(
+                field("orientation"),
+                "is not a unit quaternion",
+            ));
+        }
+        let rho = materials.materials[s.material].density_kg_per_m3;
+        let mass = rho * tpl.volume_m3;
+        let inertia = rho * tpl.principal_moments_per_density;
+        let q = s.orientation;
+        let first_id = spheres.len() as u32;
+        let clump = c as u32;
+        bodies.template.push(s.template as u32);
+        bodies.mass_kg.push(mass);
+        bodies.principal_inertia_kg_m2.push(inertia);
+        bodies.position_m.push(s.position_m);
+        bodies.orientation.push(q);
+        bodies.velocity_m_per_s.push(s.velocity_m_per_s);
+        bodies
+            .angular_momentum_nms
+            .push(angular_momentum(q, s.angular_velocity_rad_per_s, inertia));
+        bodies
+            .angular_velocity_rad_per_s
+            .push(s.angular_velocity_rad_per_s);
+        bodies.first_member_id.push(first_id);
+        bodies.force_n.push(DVec3::ZERO);
+        bodies.torque_nm.push(DVec3::ZERO);
+        for &(offset, radius) in &tpl.spheres_body {
+            let r = q * offset;
+            spheres.push(SphereSpec {
+                position_m: s.position_m + r,
+                velocity_m_per_s: s.velocity_m_per_s + s.angular_velocity_rad_per_s.cross(r),
+                angular_velocity_rad_per_s: s.angular_velocity_rad_per_s,
+                radius_m: radius,
+                material: s.material,
+            });
+            members.push((clump, first_id, offset, mass, inertia.min_element()));
+        }
+    }
+    Ok((spheres, bodies, members))
+}
+
+impl Simulation {
+    /// First half kick and drift of every clump, then its members are placed.
+    /// Returns the largest squared member displacement since the last rebuild.
+    pub(crate) fn clump_first_half(&mut self) -> f64 {
+        if self.clumps.is_empty() {
+            return 0.0;
+        }
+        let dt = self.dt_s;
+        let half = 0.5 * dt;
+        let c = &mut self.clumps;
+        c.position_m
+            .par_iter_mut()
+            .zip(c.orientation.par_iter_mut())
+            .zip(c.velocity_m_per_s.par_iter_mut())
+            .zip(c.angular_momentum_nms.par_iter_mut())
+            .zip(c.angular_velocity_rad_per_s.par_iter_mut())
+            .zip(c.force_n.par_iter())
+            .zip(c.torque_nm.par_iter())
+            .zip(c.mass_kg.par_iter())
+            .zip(c.principal_inertia_kg_m2.par_iter())
+            .with_min_len(512)
+            .for_each(|((((((((x, q), v), l), w), f), t), m), i)| {
+                *v += *f * (half / *m);
+                *l += *t * half;
+                *x += *v * dt;
+                *q = free_rotation(*q, *l, *i, dt);
+                *w = angular_velocity(*q, *l, *i);
+            });
+        self.place_members(true)
+    }
+
+    /// Set member positions (if `positions`) and velocities from their bodies;
+    /// returns the largest squared displacement from the rebuild reference.
+    fn place_members(&mut self, positions: bool) -> f64 {
+        let c = &self.clumps;
+        let p = &mut self.particles;
+        let reference = &self.reference_position_m;
+        p.position_m
+            .par_iter_mut()
+            .zip(p.velocity_m_per_s.par_iter_mut())
+            .zip(p.angular_velocity_rad_per_s.par_iter_mut())
+            .zip(self.spin_rad_per_s.par_iter_mut())
+            .zip(p.clump.par_iter())
+            .zip(p.body_offset_m.par_iter())
+            .zip(reference.par_iter())
+            .with_min_len(2048)
+            .map(|((((((x, v), w), spin), &k), o), x0)| {
+                if k == NO_CLUMP {
+                    return 0.0;
+                }
+                let k = k as usize;
+                let r = c.orientation[k] * *o;
+                if positions {
+                    *x = c.position_m[k] + r;
+                }
+                let omega = c.angular_velocity_rad_per_s[k];
+                *v = c.velocity_m_per_s[k] + omega.cross(r);
+                *w = omega;
+                *spin = omega.length();
+                (*x - *x0).length_squared()
+            })
+            .reduce(|| 0.0, f64::max)
+    }
+
+    /// Sum the members' forces into each clump (gravity once on the body), and
+    /// with `kick` apply the second half-step and update the members' velocities.
+    pub(crate) fn clump_forces(&mut self, kick: bool) -> Result<()> {
+        if self.clumps.is_empty() {
+            return Ok(());
+        }
+        let half = if kick { 0.5 * self.dt_s } else { 0.0 };
+        let g = self.config.gravity_m_per_s2;
+        let vmax = self.config.max_speed_m_per_s;
+        let p = &self.particles;
+        let c = &mut self.clumps;
+        let (start, members) = (&c.member_start, &c.members);
+        c.force_n
+            .par_iter_mut()
+            .zip(c.torque_nm.par_iter_mut())
+            .zip(c.velocity_m_per_s.par_iter_mut())
+            .zip(c.angular_momentum_nms.par_iter_mut())
+            .zip(c.angular_velocity_rad_per_s.par_iter_mut())
+            .zip(c.position_m.par_iter())
+            .zip(c.orientation.par_iter())
+            .zip(c.mass_kg.par_iter())
+            .zip(c.principal_inertia_kg_m2.par_iter())
+            .enumerate()
+            .with_min_len(512)
+            .for_each(|(k, ((((((((f, t), v), l), w), x), q), m), i))| {
+                let mut force = *m * g;
+                let mut torque = DVec3::ZERO;
+                for &s in &members[start[k] as usize..start[k + 1] as usize] {
+                    let s = s as usize;
+                    let fs = p.force_n[s];
+                    force += fs;
+                    torque += (p.position_m[s] - *x).cross(fs) + p.torque_nm[s];
+                }
+                *f = force;
+                *t = torque;
+                *v += force * (half / *m);
+                *l += torque * half;
+                *w = angular_velocity(*q, *l, *i);
+            });
+        if let Some(k) = (0..c.len()).find(|&k| {
+            let ok = c.velocity_m_per_s[k].length() <= vmax
+                && c.angular_velocity_rad_per_s[k].is_finite();
+            !ok
+        }) {
+            let first = c.first_member_id[k];
+            return Err(DemError::Unstable {
+                step: self.step,
+                particle_id: first,
+                message: format!(
+                    "(first sphere of clump {k}): clump velocity {} m/s, angular velocity {} rad/s (bound {vmax} m/s)",
+                    c.velocity_m_per_s[k], c.angular_velocity_rad_per_s[k]
+                ),
+            });
+        }
+        if kick {
+            self.place_members(false);
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn kinetic(q: DQuat, l: DVec3, inertia: DVec3) -> f64 {
+        0.5 * angular_velocity(q, l, inertia).dot(l)
+    }
+
+    #[test]
+    fn torque_free_asymmetric_top_keeps_energy_and_momentum() {
+        let inertia = DVec3::new(1.0, 2.0, 3.0) * 1e-6;
+        // spinning near the intermediate axis: the unstable, tumbling case
+        let q0 = DQuat::from_euler(glam::EulerRot::XYZ, 0.3, -0.2, 0.7);
+        let omega0 = q0 * DVec3::new(0.5, 20.0, 1.0);
+        let l = angular_momentum(q0, omega0, inertia);
+        let e0 = kinetic(q0, l, inertia);
+        let dt = 1e-4;
+        let mut q = q0;
+        let mut worst: f64 = 0.0;
+        let mut turned = false;
+        for _ in 0..10_000 {
+            q = free_rotation(q, l, inertia, dt);
+            worst = worst.max((kinetic(q, l, inertia) / e0 - 1.0).abs());
+            let w = angular_velocity(q, l, inertia);
+            if (q.inverse() * w).y < 0.0 {
+                turned = true;
+            }
+            // L(ω) must reproduce the stored L
+            assert!((angular_momentum(q, w, inertia) - l).length() <= 1e-12 * l.length());
+        }
+        assert!(turned, "the intermediate-axis spin must flip within the run");
+        assert!(worst < 1e-6, "kinetic energy drift {worst}");
+    }
+
+    #[test]
+    fn symmetric_top_precesses_at_the_euler_rate() {
+        // I1 = I2 = 1, I3 = 2: by Euler's equations the body-frame ω turns about e3
+        // at Ω = (I3 − I1)/I1 · ω3, counter-clockwise for I3 > I1
+        let inertia = DVec3::new(1.0, 1.0, 2.0);
+        let w_body = DVec3::new(0.1, 0.0, 2.0);
+        let q0 = DQuat::IDENTITY;
+        let l = angular_momentum(q0, w_body, inertia);
+        let rate = (2.0 - 1.0) / 1.0 * 2.0;
+        let dt = 1e-3;
+        let mut q = q0;
+        let steps = 1000;
+        for _ in 0..steps {
+            q = free_rotation(q, l, inertia, dt);
+        }
+        let wb = q.inverse() * angular_velocity(q, l, inertia);
+        let angle = wb.y.atan2(wb.x);
+        let expected = rate * dt * steps as f64;
+        let wrap = |a: f64| (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        assert!(wrap(angle - expected).abs() < 1e-5, "{angle} vs {expected}");
+        assert!((wb.z - 2.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,1 @@
+//! Insertion: fills a box region with spheres or clumps without initial overlaps.
