@@ -180,7 +180,7 @@ pub fn free_rotation(q: DQuat, l_world: DVec3, inertia: DVec3, dt: f64) -> DQuat
         let theta = lk / ik * h;
         if theta != 0.0 {
             let r = DQuat::from_axis_angle(e, theta);
-            q = q * r;
+            q *= r;
             lb = r.inverse() * lb;
         }
     }

@@ -233,7 +233,8 @@ impl Tool {
                 format!("{} (no such material)", spec.material),
             ));
         }
-        if spec.mesh.triangle_count() == 0 || !(spec.mesh.total_area() > 0.0) {
+        let area_m2 = spec.mesh.total_area();
+        if spec.mesh.triangle_count() == 0 || area_m2.is_nan() || area_m2 <= 0.0 {
             return Err(DemError::invalid(
                 field("mesh"),
                 "has zero area (no usable triangles)",
