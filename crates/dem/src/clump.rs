@@ -119,12 +119,11 @@ impl ClumpBodies {
             self.member_start[c + 1] += self.member_start[c];
         }
         self.members.clear();
-        self.members
-            .resize(self.member_start[n] as usize, u32::MAX);
+        self.members.resize(self.member_start[n] as usize, u32::MAX);
         for (k, &c) in clump_of.iter().enumerate() {
             if c != NO_CLUMP {
-                let slot = self.member_start[c as usize]
-                    + (ids[k] - self.first_member_id[c as usize]);
+                let slot =
+                    self.member_start[c as usize] + (ids[k] - self.first_member_id[c as usize]);
                 self.members[slot as usize] = k as u32;
             }
         }
@@ -261,9 +260,11 @@ pub(crate) fn clump_members(
         bodies.position_m.push(s.position_m);
         bodies.orientation.push(q);
         bodies.velocity_m_per_s.push(s.velocity_m_per_s);
-        bodies
-            .angular_momentum_nms
-            .push(angular_momentum(q, s.angular_velocity_rad_per_s, inertia));
+        bodies.angular_momentum_nms.push(angular_momentum(
+            q,
+            s.angular_velocity_rad_per_s,
+            inertia,
+        ));
         bodies
             .angular_velocity_rad_per_s
             .push(s.angular_velocity_rad_per_s);
@@ -440,7 +441,10 @@ mod tests {
             // L(ω) must reproduce the stored L
             assert!((angular_momentum(q, w, inertia) - l).length() <= 1e-12 * l.length());
         }
-        assert!(turned, "the intermediate-axis spin must flip within the run");
+        assert!(
+            turned,
+            "the intermediate-axis spin must flip within the run"
+        );
         assert!(worst < 1e-6, "kinetic energy drift {worst}");
     }
 
@@ -462,7 +466,9 @@ mod tests {
         let wb = q.inverse() * angular_velocity(q, l, inertia);
         let angle = wb.y.atan2(wb.x);
         let expected = rate * dt * steps as f64;
-        let wrap = |a: f64| (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI;
+        let wrap = |a: f64| {
+            (a + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+        };
         assert!(wrap(angle - expected).abs() < 1e-5, "{angle} vs {expected}");
         assert!((wb.z - 2.0).abs() < 1e-12);
     }

@@ -160,7 +160,13 @@ pub fn insert(spec: &InsertSpec) -> Result<Insertion> {
     let (placements, attempts) = match spec.method {
         Method::Random {
             attempts_per_particle,
-        } => random_sequential(spec, &counts, attempts_per_particle, region_volume_m3, &mut rng)?,
+        } => random_sequential(
+            spec,
+            &counts,
+            attempts_per_particle,
+            region_volume_m3,
+            &mut rng,
+        )?,
         Method::Lattice { jitter_fraction } => lattice(spec, &counts, jitter_fraction, &mut rng)?,
     };
     let solid_volume_m3: f64 = counts
@@ -310,10 +316,16 @@ impl Insertion {
 fn validate(spec: &InsertSpec) -> Result<f64> {
     let (lo, hi) = (spec.region_lo_m, spec.region_hi_m);
     if !lo.is_finite() {
-        return Err(DemError::invalid("region_lo_m", format!("{lo} (not finite)")));
+        return Err(DemError::invalid(
+            "region_lo_m",
+            format!("{lo} (not finite)"),
+        ));
     }
     if !hi.is_finite() {
-        return Err(DemError::invalid("region_hi_m", format!("{hi} (not finite)")));
+        return Err(DemError::invalid(
+            "region_hi_m",
+            format!("{hi} (not finite)"),
+        ));
     }
     let size = hi - lo;
     if size.min_element() <= 0.0 {
@@ -323,7 +335,10 @@ fn validate(spec: &InsertSpec) -> Result<f64> {
         ));
     }
     if spec.classes.is_empty() {
-        return Err(DemError::invalid("classes", "empty (give at least one size class)"));
+        return Err(DemError::invalid(
+            "classes",
+            "empty (give at least one size class)",
+        ));
     }
     for (k, c) in spec.classes.iter().enumerate() {
         if !(c.fraction >= 0.0 && c.fraction.is_finite()) {
@@ -521,7 +536,11 @@ impl SphereGrid {
     fn cell_of(&self, x: DVec3) -> [usize; 3] {
         let c = (x - self.lo_m) * self.inv_cell_m;
         let f = |v: f64, n: usize| (v.max(0.0) as usize).min(n - 1);
-        [f(c.x, self.dims[0]), f(c.y, self.dims[1]), f(c.z, self.dims[2])]
+        [
+            f(c.x, self.dims[0]),
+            f(c.y, self.dims[1]),
+            f(c.z, self.dims[2]),
+        ]
     }
 
     fn flat(&self, c: [usize; 3]) -> usize {
@@ -687,7 +706,11 @@ fn lattice(
             (free / spacing_m * (1.0 + 1e-12)).floor() as usize + 1
         }
     };
-    let n = [sites_along(size.x), sites_along(size.y), sites_along(size.z)];
+    let n = [
+        sites_along(size.x),
+        sites_along(size.y),
+        sites_along(size.z),
+    ];
     let total: usize = counts.iter().sum();
     let sites = n[0] * n[1] * n[2];
     if total > sites {
@@ -801,7 +824,10 @@ pub fn settle_to_rest(sim: &mut Simulation, criterion: &SettleCriterion) -> Resu
         ));
     }
     if c.check_every_steps == 0 {
-        return Err(DemError::invalid("check_every_steps", "0 (must be at least 1)"));
+        return Err(DemError::invalid(
+            "check_every_steps",
+            "0 (must be at least 1)",
+        ));
     }
     if c.max_steps < c.min_steps {
         return Err(DemError::invalid(

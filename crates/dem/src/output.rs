@@ -1,6 +1,9 @@
 //! Outputs: VTK unstructured-grid files (.vtu, one per frame, points with
-//! position, velocity, angular velocity, radius, material, force, id) plus the
-//! .pvd series that ParaView opens, and a CSV of global diagnostics.
+//! position, velocity, angular velocity, radius, material, force, id, clump)
+//! plus one .vtu per tool and frame (the moving mesh, triangles with their
+//! part id), all listed in the .pvd series that ParaView opens (particles are
+//! part 0, tool k is part k + 1); and a CSV of global diagnostics with the
+//! force and torque on every wall, tool and tool part.
 
 use std::fmt::Write as _;
 use std::io::Write;
@@ -43,6 +46,16 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
     for id in &p.id {
         let _ = writeln!(s, "{id}");
     }
+    s.push_str("</DataArray>\n<DataArray type=\"Int64\" Name=\"clump\" format=\"ascii\">\n");
+    for &c in &p.clump {
+        // −1 marks a free sphere
+        let c = if c == crate::clump::NO_CLUMP {
+            -1
+        } else {
+            c as i64
+        };
+        let _ = writeln!(s, "{c}");
+    }
     s.push_str("</DataArray>\n</PointData>\n<Points>\n");
     vec3(&mut s, "position_m", &p.position_m);
     s.push_str(
@@ -69,7 +82,8 @@ pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
 pub struct VtkSeries {
     dir: PathBuf,
     stem: String,
-    frames: Vec<(f64, String)>,
+    /// (time, part, file name).
+    frames: Vec<(f64, usize, String)>,
 }
 
 impl VtkSeries {
@@ -86,14 +100,31 @@ impl VtkSeries {
         let name = format!("{}_{:07}.vtu", self.stem, sim.step);
         let path = self.dir.join(&name);
         write_vtu(sim, &path)?;
-        self.frames.push((sim.time_s, name));
+        self.frames.push((sim.time_s, 0, name));
+        for (k, tool) in sim.tools.iter().enumerate() {
+            let name = format!("{}_tool{}_{:07}.vtu", self.stem, k, sim.step);
+            let tool_path = self.dir.join(&name);
+            let mut w = std::io::BufWriter::new(
+                std::fs::File::create(&tool_path).map_err(|e| DemError::io(&tool_path, e))?,
+            );
+            geometry::write_vtu_mesh(
+                &mut w,
+                &tool.mesh,
+                tool.pose.position_m,
+                tool.pose.orientation,
+                &[],
+            )
+            .and_then(|_| w.flush())
+            .map_err(|e| DemError::io(&tool_path, e))?;
+            self.frames.push((sim.time_s, k + 1, name));
+        }
         let mut pvd = String::from(
             "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n<Collection>\n",
         );
-        for (t, f) in &self.frames {
+        for (t, part, f) in &self.frames {
             let _ = writeln!(
                 pvd,
-                "<DataSet timestep=\"{t:e}\" group=\"\" part=\"0\" file=\"{f}\"/>"
+                "<DataSet timestep=\"{t:e}\" group=\"\" part=\"{part}\" file=\"{f}\"/>"
             );
         }
         pvd.push_str("</Collection>\n</VTKFile>\n");
@@ -107,7 +138,8 @@ impl VtkSeries {
     }
 }
 
-/// CSV of global diagnostics: step, time, kinetic energy, contacts, force on each wall.
+/// CSV of global diagnostics: step, time, kinetic energy, contacts, force on
+/// each wall, force/torque/contacts on each tool (and each part of a multi-part tool).
 #[derive(Debug)]
 pub struct DiagnosticsCsv {
     file: std::io::BufWriter<std::fs::File>,
@@ -121,6 +153,21 @@ impl DiagnosticsCsv {
         let mut header = String::from("step,time_s,kinetic_energy_j,pair_contacts,wall_contacts");
         for w in &sim.walls {
             let _ = write!(header, ",{0}_force_x_n,{0}_force_y_n,{0}_force_z_n", w.name);
+        }
+        for t in &sim.tools {
+            let mut load = |name: &str| {
+                let _ = write!(
+                    header,
+                    ",{0}_force_x_n,{0}_force_y_n,{0}_force_z_n,{0}_torque_x_nm,{0}_torque_y_nm,{0}_torque_z_nm,{0}_contacts",
+                    name
+                );
+            };
+            load(&t.name);
+            if t.part_names().len() > 1 {
+                for part in t.part_names() {
+                    load(&format!("{}.{}", t.name, part));
+                }
+            }
         }
         writeln!(file, "{header}").map_err(|e| DemError::io(path, e))?;
         Ok(DiagnosticsCsv {
@@ -140,6 +187,22 @@ impl DiagnosticsCsv {
         );
         for f in &sim.wall_force_n {
             let _ = write!(line, ",{:e},{:e},{:e}", f.x, f.y, f.z);
+        }
+        for t in &sim.tools {
+            let mut load = |l: &crate::tool::ToolLoad| {
+                let (f, m) = (l.force_n, l.torque_nm);
+                let _ = write!(
+                    line,
+                    ",{:e},{:e},{:e},{:e},{:e},{:e},{}",
+                    f.x, f.y, f.z, m.x, m.y, m.z, l.contacts
+                );
+            };
+            load(&t.load);
+            if t.part_names().len() > 1 {
+                for l in &t.part_loads {
+                    load(l);
+                }
+            }
         }
         writeln!(self.file, "{line}").map_err(|e| DemError::io(&self.path, e))?;
         self.file.flush().map_err(|e| DemError::io(&self.path, e))

@@ -363,8 +363,8 @@ impl Tool {
                         ));
                     }
                     if self.remaining_s(k, 0.0, &pose).is_none() {
-                        let here = pose.to_world(self.reference_point_local_m).to_array()
-                            [axis.index()];
+                        let here =
+                            pose.to_world(self.reference_point_local_m).to_array()[axis.index()];
                         return Err(DemError::invalid(
                             field,
                             format!(
@@ -465,9 +465,14 @@ impl Tool {
 
     /// Whether any point of the tool moved more than `limit_m` since the last scan.
     pub(crate) fn needs_rescan(&self, limit_m: f64) -> bool {
-        let moved = (self.reference_point_m() - self.scan_pose.to_world(self.reference_point_local_m))
-            .length()
-            + self.pose.orientation.angle_between(self.scan_pose.orientation) * self.reach_radius_m;
+        let moved = (self.reference_point_m()
+            - self.scan_pose.to_world(self.reference_point_local_m))
+        .length()
+            + self
+                .pose
+                .orientation
+                .angle_between(self.scan_pose.orientation)
+                * self.reach_radius_m;
         moved > limit_m
     }
 
@@ -745,8 +750,7 @@ mod tests {
     }
 
     fn blade(segments: Vec<MotionSegment>) -> Result<Tool> {
-        let mesh =
-            TriangleMesh::axis_aligned_box(DVec3::ZERO, DVec3::new(0.03, 0.2, 0.4)).unwrap();
+        let mesh = TriangleMesh::axis_aligned_box(DVec3::ZERO, DVec3::new(0.03, 0.2, 0.4)).unwrap();
         Tool::new(
             ToolSpec {
                 name: "blade".into(),

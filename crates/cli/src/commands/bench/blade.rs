@@ -14,7 +14,6 @@ use anyhow::{bail, Context};
 use dem::data_file::DataFile;
 use dem::settle::{self, Variant};
 use dem::tool::{Axis, MotionSegment, Pose, ToolSpec};
-use glam::DVec3;
 
 use super::{peak_rss_mib, peers_dir, SOILBIN_VERSION};
 
@@ -77,9 +76,9 @@ fn round6(x: f64) -> f64 {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Placement {
     pub bed_top_m: f64,
-    pub origin_m: DVec3,
-    pub slot_lo_m: DVec3,
-    pub slot_hi_m: DVec3,
+    pub origin_m: [f64; 3],
+    pub slot_lo_m: [f64; 3],
+    pub slot_hi_m: [f64; 3],
 }
 
 /// `run.sh blade`: ZTOP = max(z + R) to 6 decimals, BY0 = LY/2 − 0.1 and
@@ -101,26 +100,21 @@ pub fn placement(bed: &DataFile) -> Placement {
     let [tx, wy, _] = BLADE_SIZE_M;
     Placement {
         bed_top_m,
-        origin_m: DVec3::new(bx0, by0, bz0),
-        slot_lo_m: DVec3::new(bx0 - r, by0 - r, bz0 - r),
-        slot_hi_m: DVec3::new(bx0 + tx + r, by0 + wy + r, bed.box_hi_m.z),
+        origin_m: [bx0, by0, bz0],
+        slot_lo_m: [bx0 - r, by0 - r, bz0 - r],
+        slot_hi_m: [bx0 + tx + r, by0 + wy + r, bed.box_hi_m.z],
     }
 }
 
 /// LAMMPS `region block` membership: inclusive on every bound.
-fn in_slot(x: DVec3, p: &Placement) -> bool {
-    x.x >= p.slot_lo_m.x
-        && x.x <= p.slot_hi_m.x
-        && x.y >= p.slot_lo_m.y
-        && x.y <= p.slot_hi_m.y
-        && x.z >= p.slot_lo_m.z
-        && x.z <= p.slot_hi_m.z
+fn in_slot(x: [f64; 3], p: &Placement) -> bool {
+    (0..3).all(|k| x[k] >= p.slot_lo_m[k] && x[k] <= p.slot_hi_m[k])
 }
 
 /// The bed without the spheres whose centre lies in the slot; returns the deleted count.
 pub fn clear_slot(bed: &mut DataFile, p: &Placement) -> usize {
     let before = bed.atoms.len();
-    bed.atoms.retain(|a| !in_slot(a.position_m, p));
+    bed.atoms.retain(|a| !in_slot(a.position_m.to_array(), p));
     before - bed.atoms.len()
 }
 
@@ -130,13 +124,13 @@ pub struct ForceSample {
     pub step: u64,
     /// step × dt, as LIGGGHTS's `elapsed*dt`.
     pub time_s: f64,
-    pub force_n: DVec3,
+    pub force_n: [f64; 3],
     pub contacts: u32,
     pub blade_x_m: f64,
 }
 
 /// Mean force over samples with lo ≤ t < hi (`blade_force.py`'s rule) and their count.
-pub fn window_mean(samples: &[ForceSample], lo_s: f64, hi_s: f64) -> Option<(DVec3, usize)> {
+pub fn window_mean(samples: &[ForceSample], lo_s: f64, hi_s: f64) -> Option<([f64; 3], usize)> {
     let sel: Vec<&ForceSample> = samples
         .iter()
         .filter(|s| s.time_s >= lo_s && s.time_s < hi_s)
@@ -144,8 +138,13 @@ pub fn window_mean(samples: &[ForceSample], lo_s: f64, hi_s: f64) -> Option<(DVe
     if sel.is_empty() {
         return None;
     }
-    let sum = sel.iter().fold(DVec3::ZERO, |a, s| a + s.force_n);
-    Some((sum / sel.len() as f64, sel.len()))
+    let mut sum = [0.0; 3];
+    for s in &sel {
+        for (a, f) in sum.iter_mut().zip(s.force_n) {
+            *a += f;
+        }
+    }
+    Some((sum.map(|v| v / sel.len() as f64), sel.len()))
 }
 
 fn write_force_csv(path: &Path, samples: &[ForceSample]) -> anyhow::Result<()> {
@@ -153,7 +152,7 @@ fn write_force_csv(path: &Path, samples: &[ForceSample]) -> anyhow::Result<()> {
     for r in samples {
         s.push_str(&format!(
             "{},{:.8e},{:.10e},{:.10e},{:.10e},{},{:.8e}\n",
-            r.step, r.time_s, r.force_n.x, r.force_n.y, r.force_n.z, r.contacts, r.blade_x_m
+            r.step, r.time_s, r.force_n[0], r.force_n[1], r.force_n[2], r.contacts, r.blade_x_m
         ));
     }
     let mut f = std::fs::File::create(path)
@@ -175,15 +174,15 @@ fn blade_mesh(stl: Option<&Path>) -> anyhow::Result<(geometry::TriangleMesh, Str
             p.display().to_string(),
         ),
         None => (
-            geometry::TriangleMesh::axis_aligned_box(DVec3::ZERO, DVec3::from(BLADE_SIZE_M))?,
+            geometry::TriangleMesh::axis_aligned_box([0.0; 3].into(), BLADE_SIZE_M.into())?,
             "built-in box 0.03 x 0.2 x 0.4 m".to_string(),
         ),
     };
     let (lo, hi) = mesh.bounds();
-    let size = DVec3::from(BLADE_SIZE_M);
-    if lo.abs().max_element() > 1e-9 || (hi - size).abs().max_element() > 1e-9 {
+    let (lo, hi) = (lo.to_array(), hi.to_array());
+    if (0..3).any(|k| lo[k].abs() > 1e-9 || (hi[k] - BLADE_SIZE_M[k]).abs() > 1e-9) {
         bail!(
-            "stl: {source} spans {lo} .. {hi} m; the peers' blade is the box 0 .. {size} m (run.sh's slot assumes it)"
+            "stl: {source} spans {lo:?} .. {hi:?} m; the peers' blade is the box [0, 0, 0] .. {BLADE_SIZE_M:?} m (run.sh's slot assumes it)"
         );
     }
     for w in mesh.warnings() {
@@ -208,8 +207,10 @@ fn build(
 /// What the run reads from the blade after a step.
 struct BladeState {
     load: dem::tool::ToolLoad,
-    bounds: (DVec3, DVec3),
-    origin_m: DVec3,
+    /// World bounding box of the blade.
+    lo_m: [f64; 3],
+    hi_m: [f64; 3],
+    origin_m: [f64; 3],
 }
 
 fn blade_state(_sim: &dem::Simulation) -> BladeState {
@@ -245,12 +246,12 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         mesh,
         // material 1: the peers' wall material, same data as the particles (LIGGGHTS type 1)
         material: 1,
-        pose: Pose::at(place.origin_m),
+        pose: Pose::at(place.origin_m.into()),
         // torque about the lower rear corner
-        reference_point_local_m: DVec3::ZERO,
+        reference_point_local_m: [0.0; 3].into(),
         // LIGGGHTS moves the mesh for ever; here it stops a radius short of the far wall
         segments: vec![MotionSegment::translate_until(
-            DVec3::new(SPEED_M_PER_S, 0.0, 0.0),
+            [SPEED_M_PER_S, 0.0, 0.0].into(),
             Axis::X,
             end_x,
         )],
@@ -269,7 +270,7 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
     sim.warnings.clear();
     let n = sim.particles.len();
     eprintln!(
-        "blade {}: bed {} spheres ({}), {} deleted in the slot, N = {}; blade origin {} m (bed top {} m), {} m/s in x; dt = {:.6e} s, {} steps",
+        "blade {}: bed {} spheres ({}), {} deleted in the slot, N = {}; blade origin {:?} m (bed top {} m), {} m/s in x; dt = {:.6e} s, {} steps",
         variant.name(),
         bed_particles,
         data_path.display(),
@@ -296,21 +297,24 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
             if k % every == 0 {
                 let t_out = Instant::now();
                 let tool = blade_state(&sim);
-                let (lo, hi) = tool.bounds;
+                let (lo, hi) = (tool.lo_m, tool.hi_m);
                 // a centre inside the blade means a sphere went through a face
                 let inside = sim
                     .particles
                     .position_m
                     .iter()
-                    .filter(|x| x.cmpgt(lo).all() && x.cmplt(hi).all())
+                    .filter(|x| {
+                        let x = x.to_array();
+                        (0..3).all(|k| x[k] > lo[k] && x[k] < hi[k])
+                    })
                     .count();
                 inside_max = inside_max.max(inside);
                 samples.push(ForceSample {
                     step: k,
                     time_s: k as f64 * dt,
-                    force_n: tool.load.force_n,
+                    force_n: tool.load.force_n.to_array(),
                     contacts: tool.load.contacts,
-                    blade_x_m: tool.origin_m.x,
+                    blade_x_m: tool.origin_m[0],
                 });
                 output_s += t_out.elapsed().as_secs_f64();
             }
@@ -349,16 +353,16 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
             let m = window_mean(&samples, lo, hi);
             serde_json::json!({
                 "t_lo_s": lo, "t_hi_s": hi,
-                "mean_fx_n": m.map(|m| m.0.x), "mean_fy_n": m.map(|m| m.0.y), "mean_fz_n": m.map(|m| m.0.z),
+                "mean_fx_n": m.map(|m| m.0[0]), "mean_fy_n": m.map(|m| m.0[1]), "mean_fz_n": m.map(|m| m.0[2]),
             })
         })
         .collect();
-    let fx = samples.iter().map(|s| s.force_n.x);
+    let fx = samples.iter().map(|s| s.force_n[0]);
     let fx_min = fx.clone().fold(f64::INFINITY, f64::min);
     let fx_max = fx.fold(f64::NEG_INFINITY, f64::max);
     let max_jump = samples
         .windows(2)
-        .map(|w| (w[1].force_n.x - w[0].force_n.x).abs())
+        .map(|w| (w[1].force_n[0] - w[0].force_n[0]).abs())
         .fold(0.0, f64::max);
     let tool = blade_state(&sim);
     let out = serde_json::json!({
@@ -376,9 +380,9 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         "wall_s": wall_s,
         "setup_s": setup_s,
         "particle_steps_per_s": ps,
-        "mean_fx_window_n": win.map(|w| w.0.x),
-        "mean_fy_window_n": win.map(|w| w.0.y),
-        "mean_fz_window_n": win.map(|w| w.0.z),
+        "mean_fx_window_n": win.map(|w| w.0[0]),
+        "mean_fy_window_n": win.map(|w| w.0[1]),
+        "mean_fz_window_n": win.map(|w| w.0[2]),
         "window": {"t_lo_s": WINDOW_S.0, "t_hi_s": WINDOW_S.1, "samples": win.map_or(0, |w| w.1)},
         "readme_windows": readme_windows,
         "force_every_steps": every,
@@ -387,8 +391,8 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         "fx_max_jump_between_samples_n": max_jump,
         "particles_inside_blade_max": inside_max,
         "blade": {
-            "origin_start_m": place.origin_m.to_array(),
-            "origin_end_m": tool.origin_m.to_array(),
+            "origin_start_m": place.origin_m,
+            "origin_end_m": tool.origin_m,
             "bed_top_m": place.bed_top_m,
             "speed_m_per_s": SPEED_M_PER_S,
             "stl": stl_source,
@@ -417,7 +421,7 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
             ps,
             WINDOW_S.0,
             WINDOW_S.1,
-            fmt(win.map(|w| w.0.x)),
+            fmt(win.map(|w| w.0[0])),
             peak_rss_mib()
         );
     }
@@ -435,7 +439,7 @@ mod tests {
             atom_type: 1,
             diameter_m: 0.02,
             density_kg_per_m3: 2050.0,
-            position_m: DVec3::new(x, y, z),
+            position_m: [x, y, z].into(),
         }
     }
 
@@ -443,8 +447,8 @@ mod tests {
     fn placement_and_slot_follow_run_sh() {
         // top sphere at z = 0.2775 -> bed top 0.2875, blade bottom 0.1375
         let mut bed = DataFile {
-            box_lo_m: DVec3::ZERO,
-            box_hi_m: DVec3::new(1.197, 0.609, 0.615),
+            box_lo_m: [0.0; 3].into(),
+            box_hi_m: [1.197, 0.609, 0.615].into(),
             atoms: vec![
                 atom(1, 0.5, 0.1, 0.2775),
                 // on the slot's inclusive x bound 0.15 - 0.0105 and inside in y, z: deleted
@@ -459,10 +463,11 @@ mod tests {
         };
         let p = placement(&bed);
         assert_eq!(p.bed_top_m, 0.2875);
-        assert_eq!(p.origin_m, DVec3::new(0.15, 0.2045, 0.1375));
-        assert_eq!(p.slot_hi_m.z, 0.615);
-        assert!((p.slot_lo_m - DVec3::new(0.1395, 0.194, 0.127)).abs().max_element() < 1e-15);
-        assert!((p.slot_hi_m - DVec3::new(0.1905, 0.415, 0.615)).abs().max_element() < 1e-15);
+        assert_eq!(p.origin_m, [0.15, 0.2045, 0.1375]);
+        assert_eq!(p.slot_hi_m[2], 0.615);
+        let close = |a: [f64; 3], b: [f64; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-15);
+        assert!(close(p.slot_lo_m, [0.1395, 0.194, 0.127]), "{:?}", p.slot_lo_m);
+        assert!(close(p.slot_hi_m, [0.1905, 0.415, 0.615]), "{:?}", p.slot_hi_m);
         assert_eq!(clear_slot(&mut bed, &p), 2);
         let kept: Vec<u64> = bed.atoms.iter().map(|a| a.id).collect();
         assert_eq!(kept, vec![1, 3, 5]);
@@ -488,14 +493,14 @@ mod tests {
         let s = |step: u64, t: f64, fx: f64| ForceSample {
             step,
             time_s: t,
-            force_n: DVec3::new(fx, 0.0, 2.0 * fx),
+            force_n: [fx, 0.0, 2.0 * fx],
             contacts: 0,
             blade_x_m: 0.0,
         };
         let samples = [s(1, 0.2, 100.0), s(2, 0.3, -1.0), s(3, 0.5, -3.0), s(4, 0.738, 50.0)];
         let (m, k) = window_mean(&samples, 0.3, 0.738).unwrap();
         assert_eq!(k, 2);
-        assert_eq!(m, DVec3::new(-2.0, 0.0, -4.0));
+        assert_eq!(m, [-2.0, 0.0, -4.0]);
         assert!(window_mean(&samples, 0.8, 0.9).is_none());
     }
 }
