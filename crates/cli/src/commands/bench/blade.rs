@@ -455,8 +455,8 @@ mod tests {
                 atom(2, 0.15 - 0.0105, 0.3, 0.2),
                 // just outside the slot's lower z bound 0.1375 - 0.0105: kept
                 atom(3, 0.16, 0.3, 0.1269),
-                // inside, at the box top: deleted
-                atom(4, 0.16, 0.3, 0.615),
+                // inside, among the top spheres: deleted
+                atom(4, 0.16, 0.3, 0.2775),
                 // outside in y (slot 0.194 .. 0.415): kept
                 atom(5, 0.16, 0.4151, 0.2),
             ],

@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# Run LIGGGHTS and soilbin alternately on the `blade` case of ../shared/peers
+# (the shipped settled bed data/bed.data, the 0.03 x 0.2 x 0.4 m box blade of
+# data/blade.stl at 0.15 m depth, the 185 spheres of its start slot deleted,
+# +0.83 m/s in x for 2400 steps) and print each throughput (particle-steps/s from
+# each code's own loop timer), the median ratio, and the mean blade Fx over the
+# peers' window t in [0.3, 0.738) s for soilbin, LIGGGHTS (this run) and LAMMPS
+# (the README's figure), with the sanity band check.
+#
+# usage: bench/compare-blade.sh [PAIRS] [NP]
+#   PAIRS: run pairs (default 3; PAIRS=1 for a quick try), NP: LIGGGHTS ranks = soilbin threads (default 1)
+# env: PAIRS, NP (same as the arguments), STEPS (override the step count, both codes),
+#      SOILBIN_PEERS (peers dir), CARGO_TARGET_DIR, ROLLING (soilbin: edem, the default, or liggghts)
+# Installs LIGGGHTS (`apt-get install -y liggghts`) and GNU time if they are missing.
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+PEERS="${SOILBIN_PEERS:-$ROOT/../shared/peers}"
+PAIRS=${1:-${PAIRS:-3}}; NP=${2:-${NP:-1}}
+[ "$PAIRS" -ge 1 ] 2>/dev/null || { echo "PAIRS must be an integer >= 1" >&2; exit 2; }
+[ "$NP" -ge 1 ] 2>/dev/null || { echo "NP must be an integer >= 1" >&2; exit 2; }
+[ -f "$PEERS/run.sh" ] || { echo "peers scripts not found at $PEERS (set SOILBIN_PEERS)" >&2; exit 2; }
+[ -s "$PEERS/data/bed.data" ] || { echo "settled bed not found: $PEERS/data/bed.data" >&2; exit 2; }
+if ! command -v liggghts >/dev/null 2>&1; then
+  echo "installing liggghts ..." >&2
+  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq liggghts >/dev/null
+fi
+[ -x /usr/bin/time ] || DEBIAN_FRONTEND=noninteractive apt-get install -y -qq time >/dev/null
+if [ "$NP" -gt 1 ] && ! command -v mpirun >/dev/null 2>&1; then
+  echo "mpirun not found (LIGGGHTS with NP > 1 needs Open MPI)" >&2; exit 2
+fi
+
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/soilbin-compare-blade.XXXXXX")
+export WORK RESULTS="$WORK/results.csv"
+echo "work dir: $WORK" >&2
+(cd "$ROOT" && cargo build --release -p soilbin >&2)
+BIN="${CARGO_TARGET_DIR:-$ROOT/target}/release/soilbin"
+SB_STEPS=()
+[ -n "${STEPS:-}" ] && SB_STEPS=(--steps "$STEPS")
+uptime >&2
+
+for k in $(seq 1 "$PAIRS"); do
+  echo "pair $k/$PAIRS: liggghts ..." >&2
+  bash "$PEERS/run.sh" liggghts blade 25k "$NP" soft "r$k" > "$WORK/liggghts_r$k.csv"
+  # run.sh copies the shipped bed and writes the STL into $WORK/data: soilbin reads the same files
+  echo "pair $k/$PAIRS: soilbin ..." >&2
+  "$BIN" bench blade --threads "$NP" --data "$WORK/data/bed.data" --stl "$WORK/data/blade.stl" \
+    --rolling "${ROLLING:-edem}" --force-csv "$WORK/soilbin_r$k.force.csv" "${SB_STEPS[@]}" \
+    --timings --json > "$WORK/soilbin_r$k.json" 2> "$WORK/soilbin_r$k.log"
+done
+
+python3 "$PEERS/gen_case.py" params soft > "$WORK/params.txt"
+python3 - "$WORK" "$PAIRS" "$NP" <<'PY'
+import csv, json, statistics, sys
+work, pairs, np_ = sys.argv[1], int(sys.argv[2]), sys.argv[3]
+LO, HI = 0.3, 0.738               # the peers README's reference window (lo <= t < hi, as blade_force.py)
+# LAMMPS 1 rank, mean Fx over [0.3, 0.738] s: shared/peers/README.md, section 6,
+# "Reference window for comparing another code on `blade`" (LAMMPS was not rerun here)
+LAMMPS_FX_N = -188.0
+rows = list(csv.DictReader(open(f"{work}/results.csv")))
+params = dict(l.split("=", 1) for l in open(f"{work}/params.txt").read().split())
+lig = [r for r in rows if r["code"] == "liggghts"]
+
+def lig_series(k):
+    path = f"{work}/runs/liggghts_blade_25k_soft_np{np_}_r{k}/blade_force.txt"
+    return [list(map(float, l.split())) for l in open(path) if l.strip() and l[0] != "#"]
+
+def window_fx(rows):
+    """Mean Fx of a LIGGGHTS blade_force.txt (t Fx Fy Fz) over the window."""
+    sel = [r[1] for r in rows if LO <= r[0] < HI]
+    return statistics.mean(sel) if sel else float("nan")
+
+print(f"{'pair':>4} {'liggghts ps/s':>14} {'soilbin ps/s':>14} {'ratio':>7} {'lig Fx N':>9} {'sb Fx N':>9} "
+      f"{'lig RSS MiB':>11} {'sb RSS MiB':>10} {'lig loop s':>10} {'sb loop s':>9} {'foreign cpu s':>13}")
+ratios, lig_fx, sb_fx = [], [], []
+for k in range(1, pairs + 1):
+    l = lig[k - 1]
+    s = json.load(open(f"{work}/soilbin_r{k}.json"))
+    lps, sps = float(l["ps_per_s_loop"]), s["particle_steps_per_s"]
+    lf = window_fx(lig_series(k))
+    sf = s["mean_fx_window_n"] if s["mean_fx_window_n"] is not None else float("nan")
+    ratios.append(sps / lps); lig_fx.append(lf); sb_fx.append(sf)
+    print(f"{k:>4} {lps:>14.4e} {sps:>14.4e} {sps/lps:>7.3f} {lf:>9.1f} {sf:>9.1f} "
+          f"{float(l['maxrss_MiB']):>11.1f} {s['peak_rss_mib']:>10.1f} {float(l['loop_s']):>10.2f} {s['wall_s']:>9.2f} "
+          f"{l['foreign_cpu_s']:>13}")
+s = json.load(open(f"{work}/soilbin_r1.json"))
+print(f"threads/ranks: {np_}; particles: liggghts {lig[0]['N']}, soilbin {s['particles']} "
+      f"({s['particles_deleted']} deleted of {s['bed_particles']}); steps: {s['steps']}; "
+      f"soilbin {s['soilbin_version']}, rolling model: {s['rolling']}")
+print(f"dt: soilbin {s['dt_s']:.6e} s, liggghts {float(params['DT']):.6e} s")
+print(f"median throughput ratio soilbin/liggghts: {statistics.median(ratios):.3f}")
+sb, lg = statistics.median(sb_fx), statistics.median(lig_fx)
+lo_band = min(abs(lg), abs(LAMMPS_FX_N)) * 0.9
+hi_band = max(abs(lg), abs(LAMMPS_FX_N)) * 1.1
+inside = lo_band <= abs(sb) <= hi_band
+print(f"mean blade Fx over t in [{LO}, {HI}) s (median over pairs): soilbin {sb:.1f} N, "
+      f"liggghts {lg:.1f} N (this run), lammps {LAMMPS_FX_N:.1f} N (README)")
+print(f"band [min, max] of the references widened by 10 %: {lo_band:.1f} .. {hi_band:.1f} N of drag; "
+      f"soilbin {abs(sb):.1f} N: {'inside' if inside else 'OUTSIDE'}")
+ls = lig_series(1)
+ljump = max(abs(b[1] - a[1]) for a, b in zip(ls, ls[1:]))
+print(f"blade sanity (pair 1): soilbin: spheres inside the blade (max over samples) {s['particles_inside_blade_max']}, "
+      f"Fx range {s['fx_min_n']:.1f} .. {s['fx_max_n']:.1f} N, largest jump between 10-step samples "
+      f"{s['fx_max_jump_between_samples_n']:.1f} N; liggghts: Fx range {min(r[1] for r in ls):.1f} .. "
+      f"{max(r[1] for r in ls):.1f} N, largest jump {ljump:.1f} N")
+for name, win in (("t=0.1-0.3s", s["readme_windows"][0]), ("t=0.5-0.74s", s["readme_windows"][1])):
+    lsel = [r for r in ls if win["t_lo_s"] <= r[0] < win["t_hi_s"]]
+    f = lambda v: "n/a" if v is None else f"{v:.1f}"
+    print(f"README table windows, {name}: soilbin Fx {f(win['mean_fx_n'])} Fz {f(win['mean_fz_n'])} N; "
+          f"liggghts Fx {statistics.mean(r[1] for r in lsel):.1f} Fz {statistics.mean(r[3] for r in lsel):.1f} N")
+PY
