@@ -104,9 +104,9 @@ pub enum Method {
 }
 
 impl Method {
-    /// Random placement with 10 000 tries per particle.
+    /// Random placement with up to 100 000 tries per particle.
     pub const RANDOM: Method = Method::Random {
-        attempts_per_particle: 10_000,
+        attempts_per_particle: 100_000,
     };
 }
 
@@ -595,6 +595,77 @@ fn largest_first(spec: &InsertSpec, counts: &[usize]) -> Vec<usize> {
         .collect()
 }
 
+/// Consecutive misses after which a candidate cell is dropped.
+const CELL_MISS_LIMIT: u8 = 24;
+
+/// Candidate cells for the centres of mass of one class: positions are drawn
+/// uniformly in a uniformly chosen live cell (uniform over the live cells,
+/// which have equal volume); a cell is dropped after [`CELL_MISS_LIMIT`]
+/// consecutive misses, or at once when a one-sphere particle lands in it
+/// (cells are no wider than 2r/√3, so a second centre there would overlap).
+/// Late in a fill most of the region is covered; drawing only from live
+/// cells keeps the tries where free space is left.
+struct LiveCells {
+    lo_m: DVec3,
+    cell_m: DVec3,
+    dims: [usize; 3],
+    live: Vec<u32>,
+    slot: Vec<u32>,
+    misses: Vec<u8>,
+}
+
+impl LiveCells {
+    fn new(lo_m: DVec3, hi_m: DVec3, target_cell_m: f64, max_cells: usize) -> Self {
+        let size = (hi_m - lo_m).max(DVec3::ZERO);
+        let volume = size.x.max(target_cell_m) * size.y.max(target_cell_m) * size.z.max(target_cell_m);
+        let cell_m = target_cell_m.max((volume / max_cells as f64).cbrt());
+        let n = |l: f64| ((l / cell_m).ceil() as usize).max(1);
+        let dims = [n(size.x), n(size.y), n(size.z)];
+        let cells = dims[0] * dims[1] * dims[2];
+        LiveCells {
+            lo_m,
+            cell_m: size / DVec3::new(dims[0] as f64, dims[1] as f64, dims[2] as f64),
+            dims,
+            live: (0..cells as u32).collect(),
+            slot: (0..cells as u32).collect(),
+            misses: vec![0; cells],
+        }
+    }
+
+    fn draw(&self, rng: &mut Pcg64) -> (u32, DVec3) {
+        let cell = self.live[rng.random_range(0..self.live.len())];
+        let c = cell as usize;
+        let ijk = DVec3::new(
+            (c % self.dims[0]) as f64,
+            ((c / self.dims[0]) % self.dims[1]) as f64,
+            (c / (self.dims[0] * self.dims[1])) as f64,
+        );
+        let u = DVec3::new(rng.random(), rng.random(), rng.random());
+        (cell, self.lo_m + (ijk + u) * self.cell_m)
+    }
+
+    fn kill(&mut self, cell: u32) {
+        let at = self.slot[cell as usize];
+        if at == EMPTY {
+            return;
+        }
+        let last = *self.live.last().expect("live cell");
+        self.live.swap_remove(at as usize);
+        if last != cell {
+            self.slot[last as usize] = at;
+        }
+        self.slot[cell as usize] = EMPTY;
+    }
+
+    fn miss(&mut self, cell: u32) {
+        let m = &mut self.misses[cell as usize];
+        *m += 1;
+        if *m >= CELL_MISS_LIMIT {
+            self.kill(cell);
+        }
+    }
+}
+
 fn random_sequential(
     spec: &InsertSpec,
     counts: &[usize],
@@ -615,14 +686,36 @@ fn random_sequential(
         .flat_map(|c| c.template.spheres_body.iter().map(|s| s.1))
         .fold(0.0, f64::max);
     let mut grid = SphereGrid::new(lo, hi, max_radius_m, members);
+    let max_cells = (32 * members).max(1 << 16);
     let mut placements = Vec::with_capacity(order.len());
     let mut world: Vec<(DVec3, f64)> = Vec::new();
     let mut attempts = 0u64;
     let mut solid_m3 = 0.0;
+    let mut cells: Option<(usize, LiveCells)> = None;
     for (n, &class) in order.iter().enumerate() {
         let template = &spec.classes[class].template;
+        let single = template.spheres_body.len() == 1;
+        if cells.as_ref().is_none_or(|(k, _)| *k != class) {
+            let r_min = template
+                .spheres_body
+                .iter()
+                .map(|s| s.1)
+                .fold(f64::INFINITY, f64::min);
+            // One-sphere centres keep a radius off the walls.
+            let inset = if single { r_min } else { 0.0 };
+            let live = LiveCells::new(
+                lo + inset,
+                hi - inset,
+                2.0 * r_min / 3f64.sqrt(),
+                max_cells,
+            );
+            cells = Some((class, live));
+        }
+        let live = &mut cells.as_mut().expect("cells").1;
         let mut placed = false;
-        for _ in 0..attempts_per_particle {
+        let mut tries = 0;
+        while tries < attempts_per_particle && !live.live.is_empty() {
+            tries += 1;
             attempts += 1;
             let q = orientation_for(template, rng);
             world.clear();
@@ -633,14 +726,12 @@ fn random_sequential(
                 ext_hi = ext_hi.max(o + r);
                 world.push((o, r));
             }
-            // Centre-of-mass box that keeps every member inside the region.
-            let (com_lo, com_hi) = (lo - ext_lo, hi - ext_hi);
-            if (com_hi - com_lo).min_element() < 0.0 {
-                continue;
-            }
-            let u = DVec3::new(rng.random(), rng.random(), rng.random());
-            let com = com_lo + (com_hi - com_lo) * u;
-            if world.iter().any(|&(o, r)| grid.overlaps(com + o, r)) {
+            let (cell, com) = live.draw(rng);
+            // Every member inside the region.
+            let inside = (com + ext_lo - lo).min_element() >= 0.0
+                && (hi - (com + ext_hi)).min_element() >= 0.0;
+            if !inside || world.iter().any(|&(o, r)| grid.overlaps(com + o, r)) {
+                live.miss(cell);
                 continue;
             }
             for &(o, r) in &world {
@@ -652,6 +743,10 @@ fn random_sequential(
                 orientation: q,
             });
             solid_m3 += template.volume_m3;
+            live.misses[cell as usize] = 0;
+            if single {
+                live.kill(cell);
+            }
             placed = true;
             break;
         }
@@ -664,10 +759,15 @@ fn random_sequential(
                 Amount::Count(c) => format!("{c} particles"),
                 Amount::PackingFraction(p) => format!("packing fraction {p}"),
             };
+            let why = if live.live.is_empty() {
+                format!("found no free spot left (every candidate cell missed {CELL_MISS_LIMIT} times in a row)")
+            } else {
+                format!("found no free spot in {attempts_per_particle} attempts")
+            };
             return Err(DemError::invalid(
                 field,
                 format!(
-                    "{target} not reached by random placement: particle {} (class {class}) found no free spot in {attempts_per_particle} attempts after {n} of {} placed, packing fraction reached {:.4} (seed {}); lower the target, raise attempts_per_particle or use the lattice method",
+                    "{target} not reached by random placement: particle {} (class {class}) {why} after {n} of {} placed, packing fraction reached {:.4} (seed {}); lower the target or use the lattice method",
                     n + 1,
                     order.len(),
                     solid_m3 / region_volume_m3,

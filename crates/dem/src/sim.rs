@@ -224,9 +224,13 @@ impl Simulation {
         let mut clumps = clumps;
         clumps.refresh_members(&particles.clump, &particles.id);
         let mut tools = Vec::with_capacity(tool_specs.len());
+        let mut mesh_warnings = Vec::new();
         for spec in tool_specs {
             let t = Tool::new(spec, &materials)?;
             check_tool_in_domain(&t, &walls)?;
+            for w in t.mesh.warnings() {
+                mesh_warnings.push(format!("tool '{}': {w}", t.name));
+            }
             tools.push(t);
         }
         for (k, s) in spheres.iter().enumerate() {
@@ -252,7 +256,7 @@ impl Simulation {
         }
         let rayleigh = timestep::rayleigh_time_s(&particles, &materials);
         let dt = config.dt_s.unwrap_or(config.rayleigh_fraction * rayleigh);
-        let mut warnings = Vec::new();
+        let mut warnings = mesh_warnings;
         timestep::check(dt, rayleigh, &mut warnings)?;
         // the neighbour reach must cover the widest cohesive gap
         let r_max = particles.radius_m.iter().cloned().fold(0.0, f64::max);

@@ -99,3 +99,134 @@ fn unstable_run_names_step_and_particle() {
     );
     assert_eq!(sim.step, 1, "no step after the unstable one");
 }
+
+mod tools_and_checkpoints {
+    use dem::sim::Scene;
+    use dem::tool::{Axis, MotionSegment, Pose, ToolSpec};
+    use dem::{box_walls, Interaction, Material, MaterialTable, SimConfig, Simulation, SphereSpec};
+    use geometry::TriangleMesh;
+    use glam::DVec3;
+
+    fn materials() -> MaterialTable {
+        MaterialTable::new(
+            vec![
+                Material::new("soil", 2500.0, 1e7, 0.3),
+                Material::new("steel", 7800.0, 1e8, 0.3),
+            ],
+            Interaction::default(),
+        )
+    }
+
+    fn scene(segments: Vec<MotionSegment>) -> Scene {
+        Scene {
+            spheres: vec![SphereSpec::at(DVec3::new(0.5, 0.5, 0.05), 0.01, 0)],
+            walls: box_walls(DVec3::ZERO, DVec3::ONE, 1, true),
+            tools: vec![ToolSpec {
+                name: "blade".into(),
+                mesh: TriangleMesh::axis_aligned_box(DVec3::ZERO, DVec3::new(0.03, 0.2, 0.4))
+                    .unwrap(),
+                material: 1,
+                pose: Pose::at(DVec3::new(0.1, 0.4, 0.2)),
+                reference_point_local_m: DVec3::ZERO,
+                segments,
+            }],
+            ..Scene::default()
+        }
+    }
+
+    fn err(s: Scene) -> String {
+        Simulation::from_scene(SimConfig::default(), materials(), s)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn a_schedule_that_never_ends_or_leaves_the_domain_is_refused() {
+        let e = err(scene(vec![MotionSegment::translate_until(
+            DVec3::new(-0.83, 0.0, 0.0),
+            Axis::X,
+            0.9,
+        )]));
+        assert!(
+            e.contains("tool 'blade' motion segment 1") && e.contains("never ends"),
+            "{e}"
+        );
+        let e = err(scene(vec![MotionSegment::translate_until(
+            DVec3::new(0.83, 0.0, 0.0),
+            Axis::X,
+            1.5,
+        )]));
+        assert!(
+            e.contains("leaves the domain") && e.contains("x_max"),
+            "{e}"
+        );
+        // a schedule that stays inside is fine
+        Simulation::from_scene(
+            SimConfig::default(),
+            materials(),
+            scene(vec![MotionSegment::translate_until(
+                DVec3::new(0.83, 0.0, 0.0),
+                Axis::X,
+                0.8,
+            )]),
+        )
+        .unwrap();
+    }
+
+    #[test]
+    fn a_tool_with_a_bad_material_is_refused() {
+        let mut s = scene(vec![]);
+        s.tools[0].material = 7;
+        let e = err(s);
+        assert!(e.contains("tool 'blade' material"), "{e}");
+    }
+
+    #[test]
+    fn truncated_or_foreign_checkpoints_are_refused() {
+        let sim = Simulation::from_scene(
+            SimConfig::default(),
+            materials(),
+            scene(vec![MotionSegment::translate_for(DVec3::X * 0.1, 0.5)]),
+        )
+        .unwrap();
+        let bytes = dem::checkpoint::to_bytes(&sim);
+        let e = dem::checkpoint::from_bytes(&bytes[..bytes.len() / 2], "half.ckpt")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("half.ckpt") && e.contains("corrupt"), "{e}");
+        let mut other = bytes.clone();
+        other[16..20].copy_from_slice(&1u32.to_le_bytes());
+        let e = dem::checkpoint::from_bytes(&other, "old.ckpt")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("format version 1"), "{e}");
+        let e = dem::checkpoint::from_bytes(b"not a checkpoint at all", "x")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("bad magic"), "{e}");
+        // and the intact one loads
+        dem::checkpoint::from_bytes(&bytes, "ok.ckpt").unwrap();
+    }
+
+    #[test]
+    fn open_meshes_warn_but_run() {
+        let plate = TriangleMesh::rectangular_plate(
+            DVec3::new(0.2, 0.2, 0.3),
+            DVec3::X * 0.3,
+            DVec3::Y * 0.3,
+            3,
+            3,
+        )
+        .unwrap();
+        let mut s = scene(vec![]);
+        s.tools[0].mesh = plate;
+        s.tools[0].pose = Pose::at(DVec3::ZERO);
+        let sim = Simulation::from_scene(SimConfig::default(), materials(), s).unwrap();
+        assert!(
+            sim.warnings.iter().any(|w| w.contains("tool 'blade'")),
+            "{:?}",
+            sim.warnings
+        );
+    }
+}

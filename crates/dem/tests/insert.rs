@@ -177,8 +177,11 @@ fn volume_and_number_fractions_are_honoured() {
     println!("{}; volume fractions {vf:?}", ins.summary());
     assert!(overlap <= 0.0 && protrusion <= 0.0);
     for k in 0..3 {
-        // Whole particles only: within one particle of the class.
-        let one = ins.classes[k].template.volume_m3 / ins.solid_volume_m3;
+        // Whole particles only: within one particle per class (±1 of class k,
+        // and ±1 of each class in the total).
+        let one = (ins.classes[k].template.volume_m3
+            + ins.classes.iter().map(|c| c.template.volume_m3).sum::<f64>())
+            / ins.solid_volume_m3;
         assert!(
             (vf[k] - fractions[k]).abs() <= one,
             "class {k}: {} vs {}",
@@ -256,7 +259,10 @@ fn clump_orientations_are_uniform_on_so3() {
     let spec = InsertSpec {
         region_lo_m: DVec3::ZERO,
         region_hi_m: DVec3::splat(0.4),
-        classes: vec![clump_classes().remove(0)],
+        classes: vec![SizeClass {
+            fraction: 1.0,
+            ..clump_classes().remove(0)
+        }],
         basis: FractionBasis::Volume,
         amount: Amount::Count(4000),
         method: Method::RANDOM,
@@ -317,7 +323,7 @@ fn lattice_with_jitter_is_dense_and_overlap_free() {
 
     // A full lattice of equal spheres: π/6 / (1 + j)³ of the lattice's own box.
     let full = InsertSpec {
-        region_hi_m: DVec3::splat(10.0 * spacing + 2.0 * r * j),
+        region_hi_m: DVec3::splat(10.0 * spacing),
         amount: Amount::Count(1000),
         ..spec.clone()
     };

@@ -191,17 +191,45 @@ fn blade_mesh(stl: Option<&Path>) -> anyhow::Result<(geometry::TriangleMesh, Str
     Ok((mesh, source))
 }
 
-/// The simulation with the blade as tool 0.
+/// The simulation with the blade as tool 0: the bed as in `settle::build` (the
+/// peers' skin, gravity, dt = 0.2 T_R, open-top box walls of material 1).
 fn build(
     bed: &DataFile,
     variant: Variant,
-    config: dem::SimConfig,
+    mut config: dem::SimConfig,
     tool: ToolSpec,
 ) -> anyhow::Result<dem::Simulation> {
-    // settle::build sets the peers' skin, gravity and dt = 0.2 T_R, box walls of material 1
-    let mut sim = settle::build(bed, variant, config)?;
-    let _ = (&mut sim, tool);
-    bail!("bench blade: needs dem::sim::Scene with tools (not landed in the engine yet)")
+    if let Some(a) = bed
+        .atoms
+        .iter()
+        .find(|a| (a.density_kg_per_m3 - settle::DENSITY_KG_PER_M3).abs() > 1e-9)
+    {
+        bail!(
+            "invalid atom {} density: {} (this case expects {})",
+            a.id,
+            a.density_kg_per_m3,
+            settle::DENSITY_KG_PER_M3
+        );
+    }
+    let spheres = bed
+        .atoms
+        .iter()
+        .map(|a| dem::SphereSpec::at(a.position_m, 0.5 * a.diameter_m, 0))
+        .collect();
+    config.skin_m = 0.002;
+    config.gravity_m_per_s2 = [0.0, 0.0, -9.81].into();
+    config.rayleigh_fraction = 0.2;
+    let scene = dem::sim::Scene {
+        spheres,
+        walls: dem::box_walls(bed.box_lo_m, bed.box_hi_m, 1, true),
+        tools: vec![tool],
+        ..Default::default()
+    };
+    Ok(dem::Simulation::from_scene(
+        config,
+        settle::materials(variant),
+        scene,
+    )?)
 }
 
 /// What the run reads from the blade after a step.
@@ -213,8 +241,15 @@ struct BladeState {
     origin_m: [f64; 3],
 }
 
-fn blade_state(_sim: &dem::Simulation) -> BladeState {
-    unreachable!("build() refuses to run without tools")
+fn blade_state(sim: &dem::Simulation) -> BladeState {
+    let t = &sim.tools[0];
+    let (lo, hi) = t.world_bounds();
+    BladeState {
+        load: t.load,
+        lo_m: lo.to_array(),
+        hi_m: hi.to_array(),
+        origin_m: t.pose.position_m.to_array(),
+    }
 }
 
 pub fn run(a: BladeArgs) -> anyhow::Result<()> {
