@@ -215,6 +215,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         steps as f64 * sim.particles.len() as f64 / wall,
         sim.tools[0].load.force_n.to_array()
     );
+    eprint!("{}", sim.timers.table());
     eprintln!(
         "wrote {} and {}",
         vtk.pvd_path().display(),
