@@ -1,5 +1,6 @@
-//! A plate ploughing through a few thousand clumps: the bed is built on a
-//! jittered lattice of two- and three-sphere clumps, settles under gravity,
+//! A plate ploughing through a few thousand clumps: two- and three-sphere
+//! clumps are inserted at random (seeded), settle under gravity to a
+//! kinetic-energy criterion,
 //! then a vertical steel plate descends into it at 0.15 m/s and advances at
 //! 0.83 m/s (the paper's speeds). Writes a .pvd series with the particles and
 //! the moving mesh (ParaView: open `plough.pvd`) and `plough.csv` with the
@@ -11,13 +12,15 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use dem::clump::ClumpSpec;
+use dem::insert::{
+    insert, settle_to_rest, Amount, FractionBasis, InsertSpec, Method, SettleCriterion, SizeClass,
+};
 use dem::output::{DiagnosticsCsv, VtkSeries};
 use dem::sim::Scene;
 use dem::tool::{Axis, MotionSegment, Pose, ToolSpec};
 use dem::{box_walls, Interaction, Material, MaterialTable, SimConfig, Simulation};
-use geometry::{ClumpTemplate, TriangleMesh};
-use glam::{DQuat, DVec3};
-use rand::{RngExt, SeedableRng};
+use geometry::TriangleMesh;
+use glam::DVec3;
 
 const SEED: u64 = 2025_1885;
 
@@ -57,65 +60,45 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             surface_energy_j_per_m2: 0.0,
         },
     );
+    // two- and three-sphere clumps, half of the volume each, placed at random
+    // (seeded) in the lower part of the box up to a packing fraction of 0.3
     let r = 0.004;
-    let templates = vec![
-        ClumpTemplate::new(&[
-            (DVec3::new(-0.4 * r, 0.0, 0.0), r),
-            (DVec3::new(0.4 * r, 0.0, 0.0), r),
-        ])?,
-        ClumpTemplate::new(&[
-            (DVec3::new(0.0, 0.0, 0.0), r),
-            (DVec3::new(0.9 * r, 0.0, 0.0), 0.8 * r),
-            (DVec3::new(0.0, 0.9 * r, 0.0), 0.8 * r),
-        ])?,
+    let (lx, ly, fill_h) = (0.40, 0.16, 0.12);
+    let classes = vec![
+        SizeClass::clump(
+            &[
+                (DVec3::new(-0.4 * r, 0.0, 0.0), r),
+                (DVec3::new(0.4 * r, 0.0, 0.0), r),
+            ],
+            0.5,
+            0,
+        )?,
+        SizeClass::clump(
+            &[
+                (DVec3::new(0.0, 0.0, 0.0), r),
+                (DVec3::new(0.9 * r, 0.0, 0.0), 0.8 * r),
+                (DVec3::new(0.0, 0.9 * r, 0.0), 0.8 * r),
+            ],
+            0.5,
+            0,
+        )?,
     ];
-    let spacing = 2.0
-        * templates
-            .iter()
-            .map(|t| t.bounding_radius_m)
-            .fold(0.0, f64::max)
-        * 1.02;
-    let (lx, ly) = (0.40, 0.16);
-    let (nx, ny) = ((lx / spacing) as usize, (ly / spacing) as usize);
-    let nz = target_clumps.div_ceil(nx * ny);
-    let lz = (nz as f64 + 1.0) * spacing + 0.1;
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(SEED);
-    let mut clumps = Vec::new();
-    'fill: for k in 0..nz {
-        for j in 0..ny {
-            for i in 0..nx {
-                if clumps.len() == target_clumps {
-                    break 'fill;
-                }
-                let centre = DVec3::new(
-                    (i as f64 + 0.5) * spacing,
-                    (j as f64 + 0.5) * spacing,
-                    (k as f64 + 0.5) * spacing,
-                );
-                let axis = DVec3::new(
-                    rng.random::<f64>() - 0.5,
-                    rng.random::<f64>() - 0.5,
-                    rng.random::<f64>() - 0.5,
-                );
-                let q = DQuat::from_axis_angle(
-                    axis.try_normalize().unwrap_or(DVec3::Z),
-                    rng.random::<f64>() * std::f64::consts::TAU,
-                );
-                clumps.push(ClumpSpec::at(clumps.len() % 2, centre, q, 0));
-            }
-        }
-    }
-    let walls = box_walls(DVec3::ZERO, DVec3::new(lx, ly, lz), 1, true);
+    let insertion = insert(&InsertSpec {
+        region_lo_m: DVec3::ZERO,
+        region_hi_m: DVec3::new(lx, ly, fill_h),
+        classes,
+        basis: FractionBasis::Volume,
+        amount: Amount::Count(target_clumps),
+        method: Method::RANDOM,
+        seed: SEED,
+    })?;
+    eprintln!("{}", insertion.summary());
+    let walls = box_walls(DVec3::ZERO, DVec3::new(lx, ly, fill_h + 0.2), 1, true);
     let config = SimConfig::default();
     let mut sim = Simulation::from_scene(
         config.clone(),
         materials.clone(),
-        Scene {
-            clump_templates: templates.clone(),
-            clumps,
-            walls: walls.clone(),
-            ..Scene::default()
-        },
+        insertion.scene(walls.clone()),
     )?;
     for w in &sim.warnings {
         eprintln!("warning: {w}");
@@ -128,22 +111,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         sim.dt_s / sim.rayleigh_time_s
     );
 
-    // settle until the bed is nearly at rest
+    // settle until the bed is nearly at rest: 1e-4 m g R per clump
     let t0 = Instant::now();
-    let mut settle_steps = 0u64;
-    loop {
-        sim.run(500)?;
-        settle_steps += 500;
-        let ke_per_clump = sim.kinetic_energy_j() / sim.clumps.len() as f64;
-        if ke_per_clump < 1e-8 || settle_steps >= 40_000 {
-            eprintln!(
-                "settled {settle_steps} steps ({:.2} s simulated) in {:.1} s wall, KE/clump {ke_per_clump:.2e} J",
-                sim.time_s,
-                t0.elapsed().as_secs_f64()
-            );
-            break;
-        }
-    }
+    let clump_mass = sim.clumps.mass_kg[0];
+    let fall_steps = ((2.0 * fill_h / 9.81).sqrt() / sim.dt_s) as u64;
+    let report = settle_to_rest(
+        &mut sim,
+        &SettleCriterion {
+            kinetic_energy_per_particle_j: 1e-4 * clump_mass * 9.81 * r,
+            check_every_steps: 250,
+            min_steps: fall_steps,
+            max_steps: 100_000,
+        },
+    )?;
+    eprintln!(
+        "settled in {} steps ({:.2} s simulated, {:.1} s wall), KE per clump {:.2e} J",
+        report.steps,
+        report.time_s,
+        t0.elapsed().as_secs_f64(),
+        report.kinetic_energy_per_particle_j
+    );
     eprintln!("bed top at {:.4} m", top_of(&sim));
     let top = (0..sim.particles.len())
         .map(|k| sim.particles.position_m[k].z + sim.particles.radius_m[k])
@@ -172,7 +159,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     // rebuild with the tool from the settled state (same particles, same velocities)
     let mut scene = Scene {
-        clump_templates: templates,
+        clump_templates: sim.clumps.templates.clone(),
         walls,
         tools: vec![tool],
         ..Scene::default()

@@ -10,12 +10,16 @@
 //! sampling error; only the positions and orientations are random.
 //!
 //! Two methods ([`Method`]):
-//! - random sequential placement: particles are tried at uniformly random
-//!   positions (and, for clumps, orientations uniform on SO(3)), largest
-//!   class first, and kept when no member sphere overlaps a member sphere
-//!   already placed (cell-grid test on the member spheres, not the bounding
-//!   spheres). It reaches packing fractions up to about 0.35 for spheres
-//!   (the random-sequential-adsorption jamming limit is 0.38);
+//! - random sequential placement: each try draws a centre of mass uniformly
+//!   in a live candidate cell (and, for clumps, an orientation uniform on
+//!   SO(3)), largest class first; a try that overlaps a placed member sphere
+//!   is pushed out along the line of centres to touching (at most 4 pushes),
+//!   and kept only when no member sphere overlaps one already placed
+//!   (cell-grid test on the member spheres, not the bounding spheres) and
+//!   every member is inside. Candidate cells are dropped after 24 misses in
+//!   a row. Monodisperse spheres reach 0.35 in a few tries per particle and
+//!   stall near 0.375 (in a box 20 diameters wide); a target beyond what is
+//!   reached is an error that says how far it got;
 //! - a simple cubic lattice with jitter for denser starts, spacing
 //!   2 R_b (1 + j) from the largest bounding radius R_b and jitter fraction
 //!   j, every site moved by up to j R_b per axis: bounding spheres of two
@@ -28,6 +32,7 @@ use glam::{DQuat, DVec3};
 use rand::seq::SliceRandom;
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
 
 use geometry::ClumpTemplate;
 
@@ -44,7 +49,7 @@ pub const DENSEST_PACKING_FRACTION: f64 = 0.740_480_489_693_061;
 pub const FRACTION_SUM_TOLERANCE: f64 = 1e-6;
 
 /// One size class of the particle-size distribution.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SizeClass {
     /// Shape and size; a single sphere is a one-sphere template.
     pub template: ClumpTemplate,
@@ -73,7 +78,7 @@ impl SizeClass {
 }
 
 /// What the class fractions measure.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum FractionBasis {
     /// Share of the solid volume (mass for one density), as in a grading curve.
     #[default]
@@ -83,7 +88,7 @@ pub enum FractionBasis {
 }
 
 /// How many particles to insert.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Amount {
     /// Exactly this many particles.
     Count(usize),
@@ -92,7 +97,7 @@ pub enum Amount {
 }
 
 /// How positions are chosen.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Method {
     /// Random sequential placement; each particle gets up to
     /// `attempts_per_particle` random tries before the insertion fails.
@@ -111,7 +116,7 @@ impl Method {
 }
 
 /// Everything an insertion needs.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct InsertSpec {
     /// Low corner of the region, m.
     pub region_lo_m: DVec3,
@@ -125,7 +130,7 @@ pub struct InsertSpec {
 }
 
 /// One placed particle.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Placement {
     /// Index into the spec's classes (the template index of [`Insertion::clump_specs`]).
     pub class: usize,
@@ -136,7 +141,7 @@ pub struct Placement {
 }
 
 /// The result of [`insert`].
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Insertion {
     pub placements: Vec<Placement>,
     /// The classes of the spec (templates and materials for the conversions).
@@ -547,7 +552,8 @@ impl SphereGrid {
         (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
     }
 
-    fn overlaps(&self, x: DVec3, r: f64) -> bool {
+    /// The first placed sphere overlapping a sphere at `x` of radius `r`.
+    fn first_overlap(&self, x: DVec3, r: f64) -> Option<usize> {
         let c = self.cell_of(x);
         let range = |k: usize| c[k].saturating_sub(1)..=(c[k] + 1).min(self.dims[k] - 1);
         for k in range(2) {
@@ -558,14 +564,14 @@ impl SphereGrid {
                         let su = s as usize;
                         let reach = r + self.radius_m[su];
                         if (self.centre_m[su] - x).length_squared() < reach * reach {
-                            return true;
+                            return Some(su);
                         }
                         s = self.next[su];
                     }
                 }
             }
         }
-        false
+        None
     }
 
     fn add(&mut self, x: DVec3, r: f64) {
@@ -617,7 +623,8 @@ struct LiveCells {
 impl LiveCells {
     fn new(lo_m: DVec3, hi_m: DVec3, target_cell_m: f64, max_cells: usize) -> Self {
         let size = (hi_m - lo_m).max(DVec3::ZERO);
-        let volume = size.x.max(target_cell_m) * size.y.max(target_cell_m) * size.z.max(target_cell_m);
+        let volume =
+            size.x.max(target_cell_m) * size.y.max(target_cell_m) * size.z.max(target_cell_m);
         let cell_m = target_cell_m.max((volume / max_cells as f64).cbrt());
         let n = |l: f64| ((l / cell_m).ceil() as usize).max(1);
         let dims = [n(size.x), n(size.y), n(size.z)];
@@ -644,6 +651,24 @@ impl LiveCells {
         (cell, self.lo_m + (ijk + u) * self.cell_m)
     }
 
+    /// The cell holding `x`, if `x` lies in the cells' box.
+    fn cell_at(&self, x: DVec3) -> Option<u32> {
+        let c = (x - self.lo_m) / self.cell_m;
+        let mut flat = 0usize;
+        for k in (0..3).rev() {
+            let v = if self.cell_m[k] > 0.0 {
+                c[k].floor()
+            } else {
+                0.0
+            };
+            if !(v >= 0.0 && v < self.dims[k] as f64) {
+                return None;
+            }
+            flat = flat * self.dims[k] + v as usize;
+        }
+        Some(flat as u32)
+    }
+
     fn kill(&mut self, cell: u32) {
         let at = self.slot[cell as usize];
         if at == EMPTY {
@@ -664,6 +689,47 @@ impl LiveCells {
             self.kill(cell);
         }
     }
+}
+
+/// Pushes of one try before it counts as a miss.
+const MAX_PUSHES: usize = 4;
+
+/// A free centre of mass near `drawn` for members at offsets `world`: a try
+/// that overlaps a placed sphere is moved out along their line of centres to
+/// touching (plus 1e-9 relative), then clamped back into `[com_lo, com_hi]`,
+/// up to [`MAX_PUSHES`] times. Late in a fill most tries hit something;
+/// pushing lands them in contact with a neighbour instead of throwing them
+/// away, which is what makes 0.35 reachable in a few tries per particle
+/// (plain rejection stalled at 0.31 with 10 000 tries per particle when
+/// this was written).
+fn push_free(
+    drawn: DVec3,
+    com_lo: DVec3,
+    com_hi: DVec3,
+    world: &[(DVec3, f64)],
+    grid: &SphereGrid,
+) -> Option<DVec3> {
+    let mut com = drawn.clamp(com_lo, com_hi);
+    for push in 0..=MAX_PUSHES {
+        let hit = world
+            .iter()
+            .find_map(|&(o, r)| grid.first_overlap(com + o, r).map(|j| (o, r, j)));
+        let Some((o, r, j)) = hit else {
+            return Some(com);
+        };
+        if push == MAX_PUSHES {
+            break;
+        }
+        let x = com + o;
+        let away = x - grid.centre_m[j];
+        let len = away.length();
+        if len == 0.0 {
+            break;
+        }
+        let reach = (r + grid.radius_m[j]) * (1.0 + 1e-9);
+        com = (com + away * (reach / len - 1.0)).clamp(com_lo, com_hi);
+    }
+    None
 }
 
 fn random_sequential(
@@ -692,6 +758,7 @@ fn random_sequential(
     let mut attempts = 0u64;
     let mut solid_m3 = 0.0;
     let mut cells: Option<(usize, LiveCells)> = None;
+    let inset_m = 1e-12 * lo.abs().max(hi.abs()).max_element().max(max_radius_m);
     for (n, &class) in order.iter().enumerate() {
         let template = &spec.classes[class].template;
         let single = template.spheres_body.len() == 1;
@@ -703,12 +770,7 @@ fn random_sequential(
                 .fold(f64::INFINITY, f64::min);
             // One-sphere centres keep a radius off the walls.
             let inset = if single { r_min } else { 0.0 };
-            let live = LiveCells::new(
-                lo + inset,
-                hi - inset,
-                2.0 * r_min / 3f64.sqrt(),
-                max_cells,
-            );
+            let live = LiveCells::new(lo + inset, hi - inset, 2.0 * r_min / 3f64.sqrt(), max_cells);
             cells = Some((class, live));
         }
         let live = &mut cells.as_mut().expect("cells").1;
@@ -726,11 +788,23 @@ fn random_sequential(
                 ext_hi = ext_hi.max(o + r);
                 world.push((o, r));
             }
-            let (cell, com) = live.draw(rng);
-            // Every member inside the region.
-            let inside = (com + ext_lo - lo).min_element() >= 0.0
-                && (hi - (com + ext_hi)).min_element() >= 0.0;
-            if !inside || world.iter().any(|&(o, r)| grid.overlaps(com + o, r)) {
+            let (cell, drawn) = live.draw(rng);
+            // Every member inside the region: clamp the centre of mass into
+            // the box that keeps them in (a push off the walls).
+            // The inset keeps rounding in `com + o − r` from poking a member
+            // out by an ulp.
+            let (com_lo, com_hi) = (lo - ext_lo + inset_m, hi - ext_hi - inset_m);
+            if (com_hi - com_lo).min_element() < 0.0 {
+                live.miss(cell);
+                continue;
+            }
+            let Some(com) = push_free(drawn, com_lo, com_hi, &world, &grid) else {
+                live.miss(cell);
+                continue;
+            };
+            if world.iter().any(|&(o, r)| {
+                (com + o - r - lo).min_element() < 0.0 || (hi - (com + o + r)).min_element() < 0.0
+            }) {
                 live.miss(cell);
                 continue;
             }
@@ -745,7 +819,9 @@ fn random_sequential(
             solid_m3 += template.volume_m3;
             live.misses[cell as usize] = 0;
             if single {
-                live.kill(cell);
+                if let Some(c) = live.cell_at(com) {
+                    live.kill(c);
+                }
             }
             placed = true;
             break;
@@ -870,7 +946,7 @@ fn lattice(
 }
 
 /// When [`settle_to_rest`] stops.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SettleCriterion {
     /// Done when the kinetic energy per body (free sphere or clump) is below this, J.
     pub kinetic_energy_per_particle_j: f64,
@@ -885,7 +961,7 @@ pub struct SettleCriterion {
 }
 
 /// What [`settle_to_rest`] did.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SettleReport {
     /// Steps run by this call.
     pub steps: u64,

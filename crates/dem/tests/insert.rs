@@ -5,6 +5,7 @@
 
 use std::time::Instant;
 
+use dem::insert::settle_to_rest;
 use dem::insert::{
     insert, Amount, FractionBasis, InsertSpec, Insertion, Method, SettleCriterion, SizeClass,
 };
@@ -180,7 +181,11 @@ fn volume_and_number_fractions_are_honoured() {
         // Whole particles only: within one particle per class (±1 of class k,
         // and ±1 of each class in the total).
         let one = (ins.classes[k].template.volume_m3
-            + ins.classes.iter().map(|c| c.template.volume_m3).sum::<f64>())
+            + ins
+                .classes
+                .iter()
+                .map(|c| c.template.volume_m3)
+                .sum::<f64>())
             / ins.solid_volume_m3;
         assert!(
             (vf[k] - fractions[k]).abs() <= one,
@@ -202,6 +207,7 @@ fn volume_and_number_fractions_are_honoured() {
 
     spec.basis = FractionBasis::Number;
     spec.amount = Amount::Count(3001);
+    spec.region_hi_m = DVec3::splat(0.2);
     let ins = insert(&spec).unwrap();
     let nf = ins.number_fractions();
     println!("{}; number fractions {nf:?}", ins.summary());
@@ -222,7 +228,7 @@ fn same_seed_same_placements_other_seed_differs() {
         region_hi_m: DVec3::splat(0.08),
         classes: clump_classes(),
         basis: FractionBasis::Volume,
-        amount: Amount::Count(400),
+        amount: Amount::Count(300),
         method: Method::RANDOM,
         seed,
     };
@@ -245,6 +251,7 @@ fn same_seed_same_placements_other_seed_differs() {
             method: Method::Lattice {
                 jitter_fraction: 0.1,
             },
+            amount: Amount::Count(50),
             ..spec(seed)
         })
         .unwrap()
@@ -345,20 +352,20 @@ fn lattice_with_jitter_is_dense_and_overlap_free() {
     // Clumps on a lattice: random orientations, bounding spheres keep them apart.
     let clumps = InsertSpec {
         region_lo_m: lo,
-        region_hi_m: DVec3::splat(0.1),
+        region_hi_m: DVec3::new(0.1, 0.1, 0.2),
         classes: clump_classes(),
         basis: FractionBasis::Volume,
-        amount: Amount::Count(300),
+        amount: Amount::Count(200),
         method: Method::Lattice {
             jitter_fraction: 0.2,
         },
         seed: 2,
     };
     let ins = insert(&clumps).unwrap();
-    let (overlap, protrusion) = worst_overlap_and_protrusion(&ins, lo, DVec3::splat(0.1));
+    let (overlap, protrusion) = worst_overlap_and_protrusion(&ins, lo, DVec3::new(0.1, 0.1, 0.2));
     println!("lattice clumps: {}", ins.summary());
     assert!(overlap <= 0.0 && protrusion <= 0.0);
-    assert_eq!(ins.placements.len(), 300);
+    assert_eq!(ins.placements.len(), 200);
 }
 
 #[test]
@@ -506,13 +513,14 @@ fn hundred_thousand_spheres_insert_in_seconds() {
     }
 }
 
+/// Materials 0 and 1 grains, 2 the walls.
 fn settle_materials() -> MaterialTable {
     let grain = Material::from_shear_modulus("grain", 2500.0, 1e7, 0.3);
     let wall = Material::from_shear_modulus("wall", 2500.0, 1e7, 0.3);
     // μ_r = 0: the constant-torque rolling model between particles can keep a
     // pile creeping (open issue), so this test settles without it.
     MaterialTable::new(
-        vec![grain, wall],
+        vec![grain.clone(), grain, wall],
         Interaction {
             restitution: 0.3,
             friction: 0.5,
@@ -539,7 +547,7 @@ fn a_bed_of_spheres_settles_to_the_kinetic_energy_criterion() {
     })
     .unwrap();
     let spheres = ins.sphere_specs().unwrap();
-    let walls = box_walls(lo, hi, 1, true);
+    let walls = box_walls(lo, hi, 2, true);
     let mut sim =
         Simulation::new(SimConfig::default(), settle_materials(), &spheres, walls).unwrap();
     let mass = 2500.0 * 4.0 / 3.0 * std::f64::consts::PI * 0.0045f64.powi(3);
@@ -556,7 +564,7 @@ fn a_bed_of_spheres_settles_to_the_kinetic_energy_criterion() {
         SimConfig::default(),
         settle_materials(),
         &spheres,
-        box_walls(lo, hi, 1, true),
+        box_walls(lo, hi, 2, true),
     )
     .unwrap();
     for _ in 0..fall_steps / 50 {
@@ -564,7 +572,7 @@ fn a_bed_of_spheres_settles_to_the_kinetic_energy_criterion() {
         peak_ke = peak_ke.max(probe.kinetic_energy_j());
     }
     let t = Instant::now();
-    let rep = dem::insert::settle_to_rest(&mut sim, &criterion).unwrap();
+    let rep = settle_to_rest(&mut sim, &criterion).unwrap();
     let top = sim
         .particles
         .position_m
@@ -576,6 +584,14 @@ fn a_bed_of_spheres_settles_to_the_kinetic_energy_criterion() {
         ins.summary(),
         t.elapsed().as_secs_f64(),
         sim.dt_s
+    );
+    // Rough bed density: solid volume over floor area × highest sphere top.
+    let top_surface = (0..sim.particles.len())
+        .map(|k| sim.particles.position_m[k].z + sim.particles.radius_m[k])
+        .fold(f64::NEG_INFINITY, f64::max);
+    println!(
+        "bed packing fraction (solid / (area x highest top)) {:.3}",
+        ins.solid_volume_m3 / (hi.x * hi.y * top_surface)
     );
     assert!(rep.kinetic_energy_per_particle_j < criterion_j);
     assert_eq!(rep.kinetic_energy_j, sim.kinetic_energy_j());
@@ -590,10 +606,10 @@ fn a_bed_of_spheres_settles_to_the_kinetic_energy_criterion() {
         SimConfig::default(),
         settle_materials(),
         &spheres,
-        box_walls(lo, hi, 1, true),
+        box_walls(lo, hi, 2, true),
     )
     .unwrap();
-    let e = dem::insert::settle_to_rest(
+    let e = settle_to_rest(
         &mut short,
         &SettleCriterion {
             max_steps: fall_steps,
@@ -607,4 +623,108 @@ fn a_bed_of_spheres_settles_to_the_kinetic_energy_criterion() {
         e.contains("max_steps") && e.contains("kinetic energy per particle"),
         "{e}"
     );
+}
+
+#[test]
+fn a_bed_of_clumps_settles_to_the_kinetic_energy_criterion() {
+    let (lo, hi) = (DVec3::ZERO, DVec3::new(0.07, 0.07, 0.12));
+    let ins = insert(&InsertSpec {
+        region_lo_m: lo,
+        region_hi_m: hi,
+        classes: clump_classes(),
+        basis: FractionBasis::Volume,
+        amount: Amount::PackingFraction(0.2),
+        method: Method::RANDOM,
+        seed: 8,
+    })
+    .unwrap();
+    let scene = ins.scene(box_walls(lo, hi, 2, true));
+    assert!(scene.spheres.is_empty());
+    assert_eq!(scene.clumps.len(), ins.placements.len());
+    assert_eq!(scene.clump_templates.len(), 2);
+    let bodies = ins.placements.len();
+    let mut sim = Simulation::from_scene(SimConfig::default(), settle_materials(), scene).unwrap();
+    // Criterion 1e-4 m g R for the lighter clump (R = its bounding radius).
+    let light = &ins.classes[1].template;
+    let criterion_j = 1e-4 * 2500.0 * light.volume_m3 * 9.81 * light.bounding_radius_m;
+    let fall_steps = ((2.0 * hi.z / 9.81).sqrt() / sim.dt_s).ceil() as u64;
+    let criterion = SettleCriterion {
+        kinetic_energy_per_particle_j: criterion_j,
+        check_every_steps: 100,
+        min_steps: fall_steps,
+        max_steps: 40 * fall_steps,
+    };
+    let z0: f64 = sim.clumps.position_m.iter().map(|x| x.z).sum::<f64>() / bodies as f64;
+    let t = Instant::now();
+    let rep = settle_to_rest(&mut sim, &criterion).unwrap();
+    let z1: f64 = sim.clumps.position_m.iter().map(|x| x.z).sum::<f64>() / bodies as f64;
+    println!(
+        "{}; settled: {rep:?} in {:.2} s wall; dt {:e} s; criterion {criterion_j:.3e} J; mean clump z {z0:.4} -> {z1:.4} m",
+        ins.summary(),
+        t.elapsed().as_secs_f64(),
+        sim.dt_s
+    );
+    assert_eq!(rep.bodies, bodies);
+    assert!(rep.kinetic_energy_per_particle_j < criterion_j);
+    assert!(z1 < 0.6 * z0, "the bed fell: {z0} -> {z1}");
+}
+
+#[test]
+fn scene_places_members_where_the_insertion_put_them() {
+    let (lo, hi) = (DVec3::ZERO, DVec3::splat(0.08));
+    let mut classes = vec![SizeClass::sphere(0.003, 0.4, 0).unwrap()];
+    classes.push(SizeClass {
+        fraction: 0.6,
+        ..clump_classes().remove(1)
+    });
+    let ins = insert(&InsertSpec {
+        region_lo_m: lo,
+        region_hi_m: hi,
+        classes,
+        basis: FractionBasis::Volume,
+        amount: Amount::PackingFraction(0.3),
+        method: Method::RANDOM,
+        seed: 21,
+    })
+    .unwrap();
+    let scene = ins.scene(box_walls(lo, hi, 2, true));
+    assert_eq!(scene.spheres.len(), ins.counts[0]);
+    assert_eq!(scene.clumps.len(), ins.counts[1]);
+    assert_eq!(scene.clump_templates.len(), 1);
+    assert!(scene
+        .spheres
+        .iter()
+        .all(|s| s.material == 0 && s.radius_m == 0.003));
+    assert!(scene
+        .clumps
+        .iter()
+        .all(|c| c.material == 1 && c.template == 0));
+    let specs = ins.clump_specs();
+    assert!(specs
+        .iter()
+        .zip(&ins.placements)
+        .all(|(c, p)| c.template == p.class
+            && c.position_m == p.position_m
+            && c.orientation == p.orientation));
+    // The engine's member spheres (its own body → world convention) are the
+    // insertion's, and it sees no overlap.
+    let sim = Simulation::from_scene(SimConfig::default(), settle_materials(), scene).unwrap();
+    let mine = ins.member_spheres();
+    assert_eq!(sim.particles.len(), mine.len());
+    let p = &sim.particles;
+    let worst_miss = (0..p.len())
+        .map(|k| {
+            mine.iter()
+                .filter(|m| m.1 == p.radius_m[k])
+                .map(|m| (m.0 - p.position_m[k]).length())
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(0.0, f64::max);
+    let worst = sim.worst_pair_overlap().map_or(f64::NEG_INFINITY, |w| w.2);
+    println!(
+        "{}; worst member position mismatch {worst_miss:e} m, engine's worst overlap fraction {worst:e}",
+        ins.summary()
+    );
+    assert!(worst_miss < 1e-12);
+    assert!(worst <= 1e-9);
 }

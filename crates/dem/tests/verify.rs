@@ -90,3 +90,48 @@ fn determinism_threads() {
 fn determinism_restart() {
     dem::verify::assert_group("determinism_restart");
 }
+
+#[test]
+fn mesh_plane_bounce() {
+    dem::verify::assert_group("mesh_plane_bounce");
+}
+
+#[test]
+fn mesh_shared_edges() {
+    dem::verify::assert_group("mesh_shared_edges");
+}
+
+#[test]
+fn mesh_moving_plate() {
+    dem::verify::assert_group("mesh_moving_plate");
+}
+
+#[test]
+fn momentum_tools() {
+    dem::verify::assert_group("momentum_tools");
+}
+
+#[test]
+fn clump_torque_free() {
+    dem::verify::assert_group("clump_torque_free");
+}
+
+#[test]
+fn clump_precession() {
+    dem::verify::assert_group("clump_precession");
+}
+
+#[test]
+fn clump_inertia() {
+    dem::verify::assert_group("clump_inertia");
+}
+
+#[test]
+fn clump_drop() {
+    dem::verify::assert_group("clump_drop");
+}
+
+#[test]
+fn determinism_clumps_tools() {
+    dem::verify::assert_group("determinism_clumps_tools");
+}

@@ -4,8 +4,10 @@
 //! and the tests assert them, so both run the same code.
 
 mod bulk;
+mod clump;
 mod impact;
 mod jkr;
+mod mesh;
 mod motion;
 
 use serde::Serialize;
@@ -160,6 +162,42 @@ pub const GROUPS: &[Group] = &[
     Group {
         name: "determinism_restart",
         run: bulk::determinism_restart,
+    },
+    Group {
+        name: "mesh_plane_bounce",
+        run: mesh::mesh_plane_bounce,
+    },
+    Group {
+        name: "mesh_shared_edges",
+        run: mesh::mesh_shared_edges,
+    },
+    Group {
+        name: "mesh_moving_plate",
+        run: mesh::mesh_moving_plate,
+    },
+    Group {
+        name: "momentum_tools",
+        run: mesh::momentum_tools,
+    },
+    Group {
+        name: "clump_torque_free",
+        run: clump::clump_torque_free,
+    },
+    Group {
+        name: "clump_precession",
+        run: clump::clump_precession,
+    },
+    Group {
+        name: "clump_inertia",
+        run: clump::clump_inertia,
+    },
+    Group {
+        name: "clump_drop",
+        run: clump::clump_drop,
+    },
+    Group {
+        name: "determinism_clumps_tools",
+        run: clump::determinism_clumps_tools,
     },
 ];
 

@@ -1,0 +1,700 @@
+//! Triangle-mesh tool checks through the engine (dem-reference.md §5.2 items
+//! 5–6): a sphere bouncing on a flat mesh plate against the same bounce on an
+//! analytic plane (face, edge and vertex impacts), a sphere rolling across
+//! shared edges and vertices of a coplanar mesh (no double contact, force and
+//! tangential history identical to the plane), a sphere accelerated by
+//! friction on a translating plate (slip acceleration μg, stick time
+//! 2V/(7μg), rolling speed 2V/7), and the momentum balance of a bed of
+//! spheres and clumps ploughed by a moving tool.
+//!
+//! The mesh-vs-plane comparisons run the two scenes step by step and compare
+//! the force ON the surface each step (`wall_force_n[0]` for the plane,
+//! `tools[0].load.force_n` for the mesh): max |F_mesh − F_plane| over the run
+//! divided by the peak |F_plane|. A lost tangential history, a double contact
+//! or a wrong normal shows up as a difference of order one.
+
+use glam::{DQuat, DVec3};
+use rand::RngExt;
+use rand::SeedableRng;
+
+use geometry::{ClumpTemplate, Feature, MeshContactScratch, TriangleMesh};
+
+use super::Check;
+use crate::clump::ClumpSpec;
+use crate::material::{Interaction, Material, MaterialTable};
+use crate::particles::SphereSpec;
+use crate::sim::{Scene, SimConfig, Simulation};
+use crate::tool::{Axis, MotionSegment, Pose, ToolSpec};
+use crate::wall::{box_walls, Wall};
+
+/// Seed of the random parts of the ploughing scene (lattice jitter, clump orientations).
+pub const SEED: u64 = 20261213;
+
+/// Sphere material 0, plate/tool material 1 (finite steel: the same pair for plane and mesh).
+fn sphere_and_steel(e: f64, mu: f64) -> MaterialTable {
+    let inter = Interaction {
+        restitution: e,
+        friction: mu,
+        rolling_friction: 0.0,
+        surface_energy_j_per_m2: 0.0,
+    };
+    MaterialTable::new(
+        vec![
+            Material::new("soil_like", 2500.0, 1e8, 0.3),
+            Material::new("steel", 7850.0, 2e11, 0.3),
+        ],
+        inter,
+    )
+}
+
+/// Square plate in z = 0, [−half, half]², `cells` × `cells` cells of two triangles.
+fn plate(half_m: f64, cells: u32) -> TriangleMesh {
+    TriangleMesh::rectangular_plate(
+        DVec3::new(-half_m, -half_m, 0.0),
+        DVec3::new(2.0 * half_m, 0.0, 0.0),
+        DVec3::new(0.0, 2.0 * half_m, 0.0),
+        cells,
+        cells,
+    )
+    .expect("valid plate")
+}
+
+fn plate_tool(mesh: TriangleMesh, segments: Vec<MotionSegment>) -> ToolSpec {
+    ToolSpec {
+        name: "plate".into(),
+        mesh,
+        material: 1,
+        pose: Pose::at(DVec3::ZERO),
+        reference_point_local_m: DVec3::ZERO,
+        segments,
+    }
+}
+
+fn config(dt_s: Option<f64>, gravity: DVec3, skin_m: f64) -> SimConfig {
+    SimConfig {
+        dt_s,
+        gravity_m_per_s2: gravity,
+        skin_m,
+        max_speed_m_per_s: 1e3,
+        ..SimConfig::default()
+    }
+}
+
+fn floor_wall() -> Wall {
+    Wall::plane("floor", DVec3::ZERO, DVec3::Z, 1)
+}
+
+/// The same sphere on the analytic plane z = 0 and on a mesh plate in z = 0.
+fn plane_and_mesh(
+    cfg: &SimConfig,
+    table: &MaterialTable,
+    sphere: SphereSpec,
+    mesh: TriangleMesh,
+    segments: Vec<MotionSegment>,
+) -> (Simulation, Simulation) {
+    let plane = Simulation::from_scene(
+        cfg.clone(),
+        table.clone(),
+        Scene {
+            spheres: vec![sphere],
+            walls: vec![floor_wall()],
+            ..Scene::default()
+        },
+    )
+    .expect("valid plane scene");
+    let mesh = Simulation::from_scene(
+        cfg.clone(),
+        table.clone(),
+        Scene {
+            spheres: vec![sphere],
+            tools: vec![plate_tool(mesh, segments)],
+            ..Scene::default()
+        },
+    )
+    .expect("valid mesh scene");
+    (plane, mesh)
+}
+
+/// Per-step record of a plane run and a mesh run side by side.
+#[derive(Default)]
+struct Comparison {
+    /// max |ΔF_n|, max |F_n,plane|
+    normal_diff_n: f64,
+    normal_peak_n: f64,
+    /// max |ΔF_t| (vector), max |F_t,plane|
+    tangential_diff_n: f64,
+    tangential_peak_n: f64,
+    /// most tool contacts in one step, steps with at least one tool contact
+    max_contacts: u32,
+    steps_in_contact: usize,
+}
+
+impl Comparison {
+    fn sample(&mut self, plane: &Simulation, mesh: &Simulation) {
+        let fp = plane.wall_force_n[0];
+        let load = mesh.tools[0].load;
+        let fm = load.force_n;
+        self.normal_diff_n = self.normal_diff_n.max((fm.z - fp.z).abs());
+        self.normal_peak_n = self.normal_peak_n.max(fp.z.abs());
+        let (tp, tm) = (fp.truncate(), fm.truncate());
+        self.tangential_diff_n = self.tangential_diff_n.max((tm - tp).length());
+        self.tangential_peak_n = self.tangential_peak_n.max(tp.length());
+        self.max_contacts = self.max_contacts.max(load.contacts);
+        self.steps_in_contact += (load.contacts > 0) as usize;
+    }
+}
+
+fn sphere_mass(rho: f64, r: f64) -> f64 {
+    rho * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3)
+}
+
+/// Hertz overlap that carries `load_n` (4/3 E* √R δ^{3/2} = load).
+fn equilibrium_overlap(e_star: f64, r: f64, load_n: f64) -> f64 {
+    (3.0 * load_n / (4.0 * e_star * r.sqrt())).powf(2.0 / 3.0)
+}
+
+/// A sphere bouncing (zero gravity, normal impact at 1 m/s, e = 0.5) on a
+/// static plate of 4 × 4 cells at a face interior, an edge and two vertices
+/// (valence 4 and 8), against the plane.
+pub fn mesh_plane_bounce() -> Vec<Check> {
+    let (e, r, v) = (0.5, 0.01, 1.0);
+    let table = sphere_and_steel(e, 0.3);
+    let pp = *table.pair(0, 1);
+    let m = sphere_mass(2500.0, r);
+    let (_, _, tc) = super::impact::hertz_impact(pp.effective_modulus_pa, r, m, v);
+    let dt = tc / 1000.0;
+    let gap = 3.0 * v * dt;
+    let steps = ((gap / v + 1.5 * tc) / dt).ceil() as u64;
+    let cfg = config(Some(dt), DVec3::ZERO, 0.1 * r);
+    // plate [−0.05, 0.05]², cell 25 mm: vertex (0, 0) and (0.025, 0)
+    let mut rows = Vec::new();
+    for (label, x, y) in [
+        ("face", 0.0123, 0.0071),
+        ("edge", 0.0125, 0.0),
+        ("vertex_a", 0.0, 0.0),
+        ("vertex_b", 0.025, 0.0),
+    ] {
+        let s = SphereSpec {
+            velocity_m_per_s: -DVec3::Z * v,
+            ..SphereSpec::at(DVec3::new(x, y, r + gap), r, 0)
+        };
+        let (mut plane, mut mesh) = plane_and_mesh(&cfg, &table, s, plate(0.05, 4), vec![]);
+        let mut cmp = Comparison::default();
+        cmp.sample(&plane, &mesh);
+        for _ in 0..steps {
+            plane.step_once().expect("stable plane bounce");
+            mesh.step_once().expect("stable mesh bounce");
+            cmp.sample(&plane, &mesh);
+        }
+        let e_plane = plane.particles.velocity_m_per_s[0].z / v;
+        let e_mesh = mesh.particles.velocity_m_per_s[0].z / v;
+        let n = format!("mesh_plane_bounce_{label}");
+        rows.push(Check::abs(
+            &format!("{n}_force_history"),
+            "max_k |F_n,mesh − F_n,plane| / max_k F_n,plane over the bounce (4×4-cell plate)",
+            "1",
+            0.0,
+            cmp.normal_diff_n / cmp.normal_peak_n,
+            1e-6,
+        ));
+        rows.push(Check::rel(
+            &format!("{n}_restitution_vs_plane"),
+            "rebound ratio on the mesh / rebound ratio on the plane",
+            "1",
+            e_plane,
+            e_mesh,
+            1e-6,
+        ));
+        rows.push(Check::abs(
+            &format!("{n}_restitution"),
+            "rebound restitution on the mesh (input e = 0.5)",
+            "1",
+            e,
+            e_mesh,
+            1e-3,
+        ));
+        rows.push(Check::abs(
+            &format!("{n}_max_contacts"),
+            "most sphere–tool contacts in one step (1: no double count)",
+            "1",
+            1.0,
+            cmp.max_contacts as f64,
+            0.0,
+        ));
+    }
+    rows
+}
+
+/// Where along the run the mesh contact sat: distinct owning triangles, and
+/// samples whose closest point is on an edge or on a vertex.
+#[derive(Default)]
+struct FeatureTally {
+    triangles: Vec<u32>,
+    edge_samples: usize,
+    vertex_samples: usize,
+}
+
+impl FeatureTally {
+    fn sample(&mut self, mesh: &Simulation, scratch: &mut MeshContactScratch) {
+        let t = &mesh.tools[0];
+        let x = t.pose.to_local(mesh.particles.position_m[0]);
+        let mut found = Vec::new();
+        t.collider()
+            .sphere_contacts(x, mesh.particles.radius_m[0], 0.0, scratch, &mut found);
+        for c in &found {
+            if !self.triangles.contains(&c.triangle) {
+                self.triangles.push(c.triangle);
+            }
+            match c.feature {
+                Feature::Face => {}
+                Feature::Edge(_) => self.edge_samples += 1,
+                Feature::Vertex(_) => self.vertex_samples += 1,
+            }
+        }
+    }
+}
+
+/// A sphere in contact throughout on a plate of 40 × 40 cells (2.5 mm, the
+/// sphere radius is 10 mm), against the plane: rolling from rest under a
+/// gravity tilted 20° along the path (the static tangential spring then
+/// carries 2/7 m g sin θ across every edge and vertex), on a path through
+/// vertices at slope 1/2 and along the shared diagonals; and sliding into
+/// rolling (horizontal plate, v₀ = 0.3 m/s, no spin).
+pub fn mesh_shared_edges() -> Vec<Check> {
+    let (e, mu, r, g) = (0.5, 0.5, 0.01, 9.81);
+    let table = sphere_and_steel(e, mu);
+    let pp = *table.pair(0, 1);
+    let m = sphere_mass(2500.0, r);
+    let h = 0.1 / 40.0;
+    let theta = 20.0f64.to_radians();
+    let mut rows = Vec::new();
+    let cases: [(&str, DVec3, DVec3, bool); 3] = [
+        (
+            "rolling_oblique",
+            DVec3::new(-16.0 * h, -18.0 * h, 0.0),
+            DVec3::new(2.0, 1.0, 0.0).normalize(),
+            true,
+        ),
+        (
+            "rolling_diagonal",
+            DVec3::new(-16.0 * h, -16.0 * h, 0.0),
+            DVec3::new(1.0, 1.0, 0.0).normalize(),
+            true,
+        ),
+        (
+            "sliding_oblique",
+            DVec3::new(-16.0 * h, -18.0 * h, 0.0),
+            DVec3::new(2.0, 1.0, 0.0).normalize(),
+            false,
+        ),
+    ];
+    for (label, start, dir, tilted) in cases {
+        let (gravity, normal_load, v0) = if tilted {
+            (
+                (dir * theta.sin() - DVec3::Z * theta.cos()) * g,
+                m * g * theta.cos(),
+                DVec3::ZERO,
+            )
+        } else {
+            (-DVec3::Z * g, m * g, dir * 0.3)
+        };
+        let delta = equilibrium_overlap(pp.effective_modulus_pa, r, normal_load);
+        let s = SphereSpec {
+            velocity_m_per_s: v0,
+            ..SphereSpec::at(start + DVec3::Z * (r - delta), r, 0)
+        };
+        let cfg = config(None, gravity, 0.05 * r);
+        let (mut plane, mut mesh) = plane_and_mesh(&cfg, &table, s, plate(0.05, 40), vec![]);
+        let dt = plane.dt_s;
+        let duration = if tilted { 0.12 } else { 0.08 };
+        let steps = (duration / dt).ceil() as u64;
+        let mut cmp = Comparison::default();
+        let mut tally = FeatureTally::default();
+        let mut scratch = MeshContactScratch::default();
+        cmp.sample(&plane, &mesh);
+        tally.sample(&mesh, &mut scratch);
+        // rolling acceleration along the path over the second half (stick reached)
+        let mut mid: Option<(f64, f64)> = None;
+        for k in 0..steps {
+            plane.step_once().expect("stable plane roll");
+            mesh.step_once().expect("stable mesh roll");
+            cmp.sample(&plane, &mesh);
+            tally.sample(&mesh, &mut scratch);
+            if k == steps / 2 {
+                mid = Some((mesh.time_s, mesh.particles.velocity_m_per_s[0].dot(dir)));
+            }
+        }
+        let n = format!("mesh_shared_edges_{label}");
+        let total = steps as f64 + 1.0;
+        rows.push(Check::abs(
+            &format!("{n}_max_contacts"),
+            "most sphere–tool contacts in one step (1: shared edges/vertices never double-counted)",
+            "1",
+            1.0,
+            cmp.max_contacts as f64,
+            0.0,
+        ));
+        rows.push(Check::abs(
+            &format!("{n}_steps_in_contact"),
+            "fraction of steps with a sphere–tool contact (the sphere never loses the mesh)",
+            "1",
+            1.0,
+            cmp.steps_in_contact as f64 / total,
+            0.0,
+        ));
+        rows.push(Check::abs(
+            &format!("{n}_normal_force"),
+            "max_k |F_n,mesh − F_n,plane| / max_k F_n,plane (no force jump at edges/vertices)",
+            "1",
+            0.0,
+            cmp.normal_diff_n / cmp.normal_peak_n,
+            1e-6,
+        ));
+        rows.push(Check::abs(
+            &format!("{n}_friction_force"),
+            "max_k |F_t,mesh − F_t,plane| / max_k |F_t,plane| (tangential history survives the crossings)",
+            "1",
+            0.0,
+            cmp.tangential_diff_n / cmp.tangential_peak_n,
+            1e-6,
+        ));
+        // the path really crossed shared features: several triangles, edge and vertex samples
+        rows.push(Check::abs(
+            &format!("{n}_crossings_present"),
+            "1 if the contact visited ≥ 6 triangles and sat on an edge and on a vertex at some step",
+            "1",
+            1.0,
+            (tally.triangles.len() >= 6 && tally.edge_samples > 0 && tally.vertex_samples > 0)
+                as u8 as f64,
+            0.0,
+        ));
+        if tilted {
+            let (t1, v1) = mid.expect("mid-run sample");
+            let a = (mesh.particles.velocity_m_per_s[0].dot(dir) - v1) / (mesh.time_s - t1);
+            rows.push(Check::rel(
+                &format!("{n}_rolling_acceleration"),
+                "acceleration along the path on the mesh, second half = 5/7 g sin θ (rolling, tan θ < 3.5 μ)",
+                "m/s2",
+                5.0 / 7.0 * g * theta.sin(),
+                a,
+                0.01,
+            ));
+        } else {
+            let v = mesh.particles.velocity_m_per_s[0].dot(dir);
+            rows.push(Check::rel(
+                &format!("{n}_rolling_speed"),
+                "speed after sliding into rolling on the mesh = 5/7 v0",
+                "m/s",
+                5.0 / 7.0 * 0.3,
+                v,
+                0.01,
+            ));
+        }
+    }
+    rows
+}
+
+/// A sphere at rest on a plate that translates at V = 0.5 m/s along x from
+/// t = 0 (μ = 0.3, gravity −z). Slip: friction μ m g on the sphere, so
+/// v(t) = μ g t and, from the angular impulse R·μ m g t = (2/5) m R² ω,
+/// ω(t) = (5/2) μ g t/R; the contact point moves at v + Rω = (7/2) μ g t and
+/// reaches the plate speed at t* = 2V/(7 μ g), when the centre moves at 2V/7
+/// and the sphere rolls on the plate without slip (no force afterwards).
+pub fn mesh_moving_plate() -> Vec<Check> {
+    let (e, mu, r, g, speed) = (0.5, 0.3, 0.01, 9.81, 0.5);
+    let table = sphere_and_steel(e, mu);
+    let pp = *table.pair(0, 1);
+    let m = sphere_mass(2500.0, r);
+    let delta = equilibrium_overlap(pp.effective_modulus_pa, r, m * g);
+    let s = SphereSpec::at(DVec3::new(0.0, 0.0, r - delta), r, 0);
+    let cfg = config(None, -DVec3::Z * g, 0.05 * r);
+    let t_stick = 2.0 * speed / (7.0 * mu * g);
+    // plate [−0.2, 0.05] × [−0.05, 0.05] moving +x: the sphere stays on it
+    let mesh = TriangleMesh::rectangular_plate(
+        DVec3::new(-0.2, -0.05, 0.0),
+        DVec3::new(0.25, 0.0, 0.0),
+        DVec3::new(0.0, 0.1, 0.0),
+        50,
+        20,
+    )
+    .expect("valid plate");
+    let mut sim = Simulation::from_scene(
+        cfg,
+        table,
+        Scene {
+            spheres: vec![s],
+            tools: vec![plate_tool(
+                mesh,
+                vec![MotionSegment::translate_for(DVec3::X * speed, 1.0)],
+            )],
+            ..Scene::default()
+        },
+    )
+    .expect("valid moving-plate scene");
+    let slip = |sim: &Simulation| {
+        let p = &sim.particles;
+        let vcp = p.velocity_m_per_s[0] + p.angular_velocity_rad_per_s[0].cross(-r * DVec3::Z);
+        speed - vcp.x
+    };
+    let (t1, t2) = (0.2 * t_stick, 0.8 * t_stick);
+    let (mut v1, mut v2) = (None, None);
+    let mut stick: Option<f64> = None;
+    let mut prev = (sim.time_s, slip(&sim));
+    let end = 3.0 * t_stick;
+    while sim.time_s < end {
+        sim.step_once().expect("stable moving plate");
+        let now = (sim.time_s, slip(&sim));
+        if v1.is_none() && now.0 >= t1 {
+            v1 = Some((now.0, sim.particles.velocity_m_per_s[0].x));
+        }
+        if v2.is_none() && now.0 >= t2 {
+            v2 = Some((now.0, sim.particles.velocity_m_per_s[0].x));
+        }
+        if stick.is_none() && now.1 <= 0.0 {
+            stick = Some(prev.0 + (now.0 - prev.0) * prev.1 / (prev.1 - now.1));
+        }
+        prev = now;
+    }
+    let ((ta, va), (tb, vb)) = (v1.expect("sample 1"), v2.expect("sample 2"));
+    vec![
+        Check::rel(
+            "mesh_moving_plate_slip_acceleration",
+            "sphere acceleration while slipping on the translating plate = mu g",
+            "m/s2",
+            mu * g,
+            (vb - va) / (tb - ta),
+            0.01,
+        ),
+        Check::rel(
+            "mesh_moving_plate_stick_time",
+            "time until the contact point moves with the plate = 2V/(7 mu g)",
+            "s",
+            t_stick,
+            stick.unwrap_or(f64::NAN),
+            0.01,
+        ),
+        Check::abs(
+            "mesh_moving_plate_final_slip",
+            "|V − v_contact| / V at 3 t* (rolling on the plate, no slip)",
+            "1",
+            0.0,
+            slip(&sim).abs() / speed,
+            1e-3,
+        ),
+        Check::rel(
+            "mesh_moving_plate_final_speed",
+            "centre speed at 3 t* = 2V/7 (rolling without slip on the plate)",
+            "m/s",
+            2.0 / 7.0 * speed,
+            sim.particles.velocity_m_per_s[0].x,
+            0.01,
+        ),
+    ]
+}
+
+/// A bed for the tool checks: a jittered lattice of 5-mm spheres on the floor
+/// of an open box (0.24 × 0.10 m), a layer of two- and three-sphere clumps
+/// above it, and a box tool (0.02 × 0.08 × 0.06 m) moving with `segments`
+/// from its start at x = 0.01..0.03 (no particle starts near it). Soil-like
+/// particles (E = 1e7 Pa), steel walls and tool, e = 0.5, μ = 0.5.
+pub(crate) fn ploughing_scene(segments: Vec<MotionSegment>, tool_z_m: f64) -> Simulation {
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(SEED);
+    let r = 0.005;
+    let inter = Interaction {
+        restitution: 0.5,
+        friction: 0.5,
+        rolling_friction: 0.0,
+        surface_energy_j_per_m2: 0.0,
+    };
+    let table = MaterialTable::new(
+        vec![
+            Material::new("soil_like", 2500.0, 1e7, 0.3),
+            Material::new("steel", 7850.0, 2e11, 0.3),
+        ],
+        inter,
+    );
+    let (lo, hi) = (DVec3::ZERO, DVec3::new(0.24, 0.10, 0.20));
+    let tool_lo = DVec3::new(0.01, 0.01, tool_z_m);
+    let tool_size = DVec3::new(0.02, 0.08, 0.06);
+    let clear = |x: DVec3, reach: f64| {
+        let d = (tool_lo - x).max(x - (tool_lo + tool_size)).max(DVec3::ZERO);
+        d.length() > reach + 0.002
+    };
+    let mut spheres = Vec::new();
+    for k in 0..3 {
+        for j in 0..7 {
+            for i in 0..19 {
+                let jitter = DVec3::new(
+                    rng.random_range(-0.5e-3..0.5e-3),
+                    rng.random_range(-0.5e-3..0.5e-3),
+                    rng.random_range(0.0..0.4e-3),
+                );
+                let x = DVec3::new(
+                    0.007 + 0.012 * i as f64,
+                    0.008 + 0.012 * j as f64,
+                    0.0055 + 0.012 * k as f64,
+                ) + jitter;
+                if clear(x, r) {
+                    spheres.push(SphereSpec::at(x, r, 0));
+                }
+            }
+        }
+    }
+    let templates = vec![
+        ClumpTemplate::new(&[(DVec3::new(-3.5e-3, 0.0, 0.0), r), (DVec3::new(3.5e-3, 0.0, 0.0), r)])
+            .expect("valid two-sphere template"),
+        ClumpTemplate::new(&[
+            (DVec3::ZERO, r),
+            (DVec3::new(5e-3, 0.0, 0.0), 0.8 * r),
+            (DVec3::new(0.0, 4e-3, 2e-3), 0.7 * r),
+        ])
+        .expect("valid three-sphere template"),
+    ];
+    let mut clumps = Vec::new();
+    for j in 0..3 {
+        for i in 0..9 {
+            let x = DVec3::new(0.012 + 0.025 * i as f64, 0.02 + 0.03 * j as f64, 0.055);
+            let t = (i + j) % 2;
+            if !clear(x, templates[t].bounding_radius_m) {
+                continue;
+            }
+            let q = DQuat::from_euler(
+                glam::EulerRot::ZYX,
+                rng.random_range(0.0..std::f64::consts::TAU),
+                rng.random_range(-1.5..1.5),
+                rng.random_range(0.0..std::f64::consts::TAU),
+            );
+            clumps.push(ClumpSpec {
+                velocity_m_per_s: DVec3::new(0.0, 0.0, -0.3),
+                ..ClumpSpec::at(t, x, q, 0)
+            });
+        }
+    }
+    let tool = ToolSpec {
+        name: "blade".into(),
+        mesh: TriangleMesh::axis_aligned_box(DVec3::ZERO, tool_size).expect("valid box"),
+        material: 1,
+        pose: Pose::at(tool_lo),
+        reference_point_local_m: DVec3::ZERO,
+        segments,
+    };
+    let cfg = SimConfig {
+        skin_m: 0.2 * r,
+        ..SimConfig::default()
+    };
+    Simulation::from_scene(
+        cfg,
+        table,
+        Scene {
+            spheres,
+            clump_templates: templates,
+            clumps,
+            walls: box_walls(lo, hi, 1, true),
+            tools: vec![tool],
+        },
+    )
+    .expect("valid ploughing scene")
+}
+
+/// External force on all bodies this step: gravity + walls on the particles −
+/// (particles on the tools), N. `wall_force_n` and the tool loads are the
+/// forces of the particles ON the wall / tool.
+fn external_force_n(sim: &Simulation) -> DVec3 {
+    let mut f = sim.total_mass_kg() * sim.config.gravity_m_per_s2;
+    for w in &sim.wall_force_n {
+        f -= *w;
+    }
+    for t in &sim.tools {
+        f -= t.load.force_n;
+    }
+    f
+}
+
+/// Momentum balance with a tool ploughing a bed of spheres and clumps:
+/// velocity Verlet gives p_{n+1} = p_n + dt/2 (F_n + F_{n+1}) exactly (up to
+/// rounding) for the external force F = M g + Σ walls − Σ tools, so over any
+/// interval Δp = trapezoidal impulse. Error scale: |J_gravity| + |J_walls| + |J_tools|.
+pub fn momentum_tools() -> Vec<Check> {
+    let mut sim = ploughing_scene(
+        vec![MotionSegment::translate_for(DVec3::X * 0.5, 1.0)],
+        0.004,
+    );
+    let dt = sim.dt_s;
+    let steps = 1200usize;
+    let mut p = vec![sim.momentum_kg_m_per_s()];
+    let mut parts = vec![(
+        sim.total_mass_kg() * sim.config.gravity_m_per_s2,
+        -sim.wall_force_n.iter().copied().sum::<DVec3>(),
+        -sim.tools[0].load.force_n,
+    )];
+    let mut tool_contact_steps = 0usize;
+    let mut clump_tool_contact = false;
+    for _ in 0..steps {
+        sim.step_once().expect("stable ploughing");
+        p.push(sim.momentum_kg_m_per_s());
+        let f = external_force_n(&sim);
+        let g = sim.total_mass_kg() * sim.config.gravity_m_per_s2;
+        let w = -sim.wall_force_n.iter().copied().sum::<DVec3>();
+        let t = -sim.tools[0].load.force_n;
+        debug_assert!((g + w + t - f).length() <= 1e-9 * (g.length() + w.length() + t.length()));
+        parts.push((g, w, t));
+        tool_contact_steps += (sim.tools[0].load.contacts > 0) as usize;
+        // a clump member touching the tool: its candidate entry is a member sphere in contact
+        if !clump_tool_contact {
+            let tool = &sim.tools[0];
+            clump_tool_contact = tool.history.iter().any(|h| {
+                let k = sim.index_of(h.particle_id);
+                sim.particles.clump[k] != crate::clump::NO_CLUMP
+            });
+        }
+    }
+    let mut rows = Vec::new();
+    for (label, a, b) in [("whole", 0usize, steps), ("window", 300, 900)] {
+        let (mut jg, mut jw, mut jt) = (DVec3::ZERO, DVec3::ZERO, DVec3::ZERO);
+        for n in a..b {
+            jg += 0.5 * dt * (parts[n].0 + parts[n + 1].0);
+            jw += 0.5 * dt * (parts[n].1 + parts[n + 1].1);
+            jt += 0.5 * dt * (parts[n].2 + parts[n + 1].2);
+        }
+        let dp = p[b] - p[a];
+        let scale = jg.length() + jw.length() + jt.length();
+        rows.push(Check::abs(
+            &format!("momentum_tools_{label}"),
+            &format!(
+                "|Δp − (J_gravity + J_walls − J_tools)| / (|J_g|+|J_w|+|J_t|), steps {a}..{b}"
+            ),
+            "1",
+            0.0,
+            (dp - (jg + jw + jt)).length() / scale,
+            1e-9,
+        ));
+        if label == "window" {
+            rows.push(Check::abs(
+                "momentum_tools_tool_impulse_significant",
+                "1 if |J_tools| > 1 % of the error scale in the window (the tool really loads the bed)",
+                "1",
+                1.0,
+                (jt.length() > 0.01 * scale) as u8 as f64,
+                0.0,
+            ));
+        }
+    }
+    rows.push(Check::abs(
+        "momentum_tools_contacts_present",
+        "1 if the tool touched particles in ≥ 10 % of the steps and a clump member among them",
+        "1",
+        1.0,
+        (tool_contact_steps * 10 >= steps && clump_tool_contact) as u8 as f64,
+        0.0,
+    ));
+    rows
+}
+
+/// Descend 5 mm at 0.3 m/s, then advance at 0.5 m/s until x = 0.15 m (the
+/// schedule of the determinism checks, see `verify::clump`).
+pub(crate) fn descend_then_advance() -> Vec<MotionSegment> {
+    vec![
+        MotionSegment::translate_until(DVec3::new(0.0, 0.0, -0.3), Axis::Z, 0.004),
+        MotionSegment::translate_until(DVec3::new(0.5, 0.0, 0.0), Axis::X, 0.15),
+    ]
+}
