@@ -178,7 +178,7 @@ pub fn free_rotation(q: DQuat, l_world: DVec3, inertia: DVec3, dt: f64) -> DQuat
         };
         let theta = lk / ik * h;
         if theta != 0.0 {
-            let r = DQuat::from_axis_angle(e, theta);
+            let r = axis_rotation(e, theta);
             q *= r;
             lb = r.inverse() * lb;
         }
@@ -411,8 +411,37 @@ impl Simulation {
     }
 }
 
+/// Rotation by `theta` about the unit axis `e`. DEM steps turn by tiny angles
+/// (ω·dt ~ 1e-4), where the series of sin and cos of θ/2 to θ⁵ is exact to
+/// rounding (next term < 1e-19 for |θ| < 0.01) and several times cheaper than
+/// `sin_cos`, which this is called five times per clump and step.
+#[inline]
+fn axis_rotation(e: DVec3, theta: f64) -> DQuat {
+    let h = 0.5 * theta;
+    let (s, c) = if h.abs() < 0.005 {
+        let h2 = h * h;
+        (
+            h * (1.0 - h2 / 6.0 * (1.0 - h2 / 20.0)),
+            1.0 - h2 / 2.0 * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0)),
+        )
+    } else {
+        h.sin_cos()
+    };
+    DQuat::from_xyzw(e.x * s, e.y * s, e.z * s, c)
+}
+
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn axis_rotation_matches_the_library_on_both_branches() {
+        for &t in &[1e-9, 3e-5, 1e-3, 0.0099, 0.0101, 0.3, -2.0] {
+            let e = glam::DVec3::new(1.0, -2.0, 0.5).normalize();
+            let a = super::axis_rotation(e, t);
+            let b = glam::DQuat::from_axis_angle(e, t);
+            assert!((a - b).length() < 2e-16, "{t}: {a} vs {b}");
+        }
+    }
+
     use super::*;
 
     fn kinetic(q: DQuat, l: DVec3, inertia: DVec3) -> f64 {

@@ -43,15 +43,22 @@ fn one_material(e: f64, mu: f64) -> MaterialTable {
     )
 }
 
-/// One free clump, zero gravity, no walls.
+/// One free clump, zero gravity, no walls, dt = 1e-4 s (soft material E = 1e6 Pa,
+/// so that is 0.12 of the Rayleigh step of the smallest member: a free body long
+/// enough in 10 000 steps to tumble).
 fn lone_clump(template: ClumpTemplate, q: DQuat, omega_world: DVec3) -> Simulation {
     let cfg = SimConfig {
+        dt_s: Some(1e-4),
         gravity_m_per_s2: DVec3::ZERO,
         ..SimConfig::default()
     };
+    let soft = MaterialTable::new(
+        vec![Material::new("soft", 2500.0, 1e6, 0.3)],
+        Interaction::default(),
+    );
     Simulation::from_scene(
         cfg,
-        one_material(0.5, 0.5),
+        soft,
         Scene {
             clump_templates: vec![template],
             clumps: vec![ClumpSpec {
@@ -76,7 +83,7 @@ fn world_inertia(sim: &Simulation) -> DMat3 {
 pub fn clump_torque_free() -> Vec<Check> {
     let tpl = ClumpTemplate::new(&asymmetric_spheres()).expect("valid template");
     let q0 = DQuat::from_euler(glam::EulerRot::XYZ, 0.3, -0.2, 0.7);
-    let w_body = DVec3::new(3.0, 60.0, 2.0);
+    let w_body = DVec3::new(8.0, 30.0, 4.0);
     let mut sim = lone_clump(tpl, q0, q0 * w_body);
     let l_of = |sim: &Simulation| world_inertia(sim) * sim.clumps.angular_velocity_rad_per_s[0];
     let l0 = l_of(&sim);
@@ -141,8 +148,11 @@ fn unwrap(prev: f64, a: f64) -> f64 {
 /// transverse I_t. Euler: the body-frame ω_⊥ turns about x at
 /// Ω_b = (I_a − I_t)/I_t · ω_x; in space the axis turns about L at |L|/I_t.
 pub fn clump_precession() -> Vec<Check> {
-    let tpl = ClumpTemplate::new(&[(DVec3::new(-4e-3, 0.0, 0.0), 5e-3), (DVec3::new(4e-3, 0.0, 0.0), 5e-3)])
-        .expect("valid dumbbell");
+    let tpl = ClumpTemplate::new(&[
+        (DVec3::new(-4e-3, 0.0, 0.0), 5e-3),
+        (DVec3::new(4e-3, 0.0, 0.0), 5e-3),
+    ])
+    .expect("valid dumbbell");
     let q0 = DQuat::from_euler(glam::EulerRot::XYZ, 0.4, 0.1, -0.3);
     let w_body = DVec3::new(40.0, 6.0, 0.0);
     let mut sim = lone_clump(tpl, q0, q0 * w_body);
@@ -329,7 +339,12 @@ pub fn clump_inertia() -> Vec<Check> {
             ));
         }
         let trace = ib.col(0).x + ib.col(1).y + ib.col(2).z;
-        let off = ib.col(0).y.abs().max(ib.col(0).z.abs()).max(ib.col(1).z.abs());
+        let off = ib
+            .col(0)
+            .y
+            .abs()
+            .max(ib.col(0).z.abs())
+            .max(ib.col(1).z.abs());
         rows.push(Check::abs(
             &format!("{n}_principal_axes"),
             "largest off-diagonal of the column inertia in the engine's body frame / trace",
@@ -347,8 +362,11 @@ pub fn clump_inertia() -> Vec<Check> {
 /// plane wall and on a static mesh plate; e = 0.5, 1000 steps per contact.
 pub fn clump_drop() -> Vec<Check> {
     let (e, r, v) = (0.5, 5e-3, 1.0);
-    let tpl = ClumpTemplate::new(&[(DVec3::new(0.0, 0.0, -3e-3), r), (DVec3::new(0.0, 0.0, 3e-3), r)])
-        .expect("valid dumbbell");
+    let tpl = ClumpTemplate::new(&[
+        (DVec3::new(0.0, 0.0, -3e-3), r),
+        (DVec3::new(0.0, 0.0, 3e-3), r),
+    ])
+    .expect("valid dumbbell");
     let axis_body = (tpl.spheres_body[1].0 - tpl.spheres_body[0].0).normalize();
     let q = DQuat::from_rotation_arc(axis_body, DVec3::Z);
     let table = one_material(e, 0.5);
@@ -438,7 +456,7 @@ fn differing_bytes(a: &[u8], b: &[u8]) -> f64 {
 /// checkpoint at step 250 (the tool is in its second segment, in contact),
 /// resume to 400, against 400 straight; and 1 vs 2 threads.
 pub fn determinism_clumps_tools() -> Vec<Check> {
-    let build = || super::mesh::ploughing_scene(super::mesh::descend_then_advance(), 0.009);
+    let build = || super::mesh::ploughing_scene(super::mesh::descend_then_advance(), 0.007);
     let (total, at) = (400u64, 250u64);
     let straight = crate::with_threads(Some(1), || {
         let mut s = build();
@@ -446,14 +464,12 @@ pub fn determinism_clumps_tools() -> Vec<Check> {
         (s.state_bytes(), checkpoint::to_bytes(&s))
     })
     .expect("pool");
-    let (resumed, mid_ok) = crate::with_threads(Some(1), || {
+    let (resumed, guards) = crate::with_threads(Some(1), || {
         let mut s = build();
         s.run(at).expect("stable");
         let t = &s.tools[0];
-        let mid = t.progress.segment == 1
-            && t.progress.elapsed_s > 0.0
-            && t.load.contacts > 0
-            && !t.history.is_empty();
+        let mid = t.progress.segment == 1 && t.progress.elapsed_s > 0.0;
+        let touching = t.load.contacts > 0 && !t.history.is_empty();
         let clumps_loaded = (0..s.clumps.len()).any(|c| {
             let free = s.clumps.mass_kg[c] * s.config.gravity_m_per_s2;
             (s.clumps.force_n[c] - free).length() > 0.0
@@ -462,7 +478,10 @@ pub fn determinism_clumps_tools() -> Vec<Check> {
         drop(s);
         let mut r = checkpoint::from_bytes(&bytes, "in-memory checkpoint").expect("readable");
         r.run(total - at).expect("stable");
-        ((r.state_bytes(), checkpoint::to_bytes(&r)), mid && clumps_loaded)
+        (
+            (r.state_bytes(), checkpoint::to_bytes(&r)),
+            [mid, touching, clumps_loaded],
+        )
     })
     .expect("pool");
     let two = crate::with_threads(Some(2), || {
@@ -490,10 +509,26 @@ pub fn determinism_clumps_tools() -> Vec<Check> {
         ),
         Check::abs(
             "determinism_clumps_tools_checkpoint_mid_schedule",
-            "1 if at step 250 the tool is inside segment 2 with contacts and history, and clumps carry contact forces",
+            "1 if at step 250 the tool is inside its second motion segment",
             "1",
             1.0,
-            mid_ok as u8 as f64,
+            guards[0] as u8 as f64,
+            0.0,
+        ),
+        Check::abs(
+            "determinism_clumps_tools_checkpoint_tool_contacts",
+            "1 if at step 250 the tool touches particles and carries tangential history",
+            "1",
+            1.0,
+            guards[1] as u8 as f64,
+            0.0,
+        ),
+        Check::abs(
+            "determinism_clumps_tools_checkpoint_clump_contacts",
+            "1 if at step 250 some clump carries contact forces",
+            "1",
+            1.0,
+            guards[2] as u8 as f64,
             0.0,
         ),
         Check::abs(

@@ -298,7 +298,14 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         },
         ..dem::SimConfig::default()
     };
-    let mut sim = dem::with_threads(a.threads, || build(&bed, variant, cfg, tool))??;
+    let mut sim = dem::with_threads(a.threads, || build(&bed, variant, cfg, tool))?
+        .with_context(|| {
+            format!(
+                "building the blade case from {} (a settled soft bed: LIGGGHTS left pair overlaps up to 11 % and floor overlaps up to 9 % of R in the shipped one; the engine's set-up limit is {} % of R)",
+                data_path.display(),
+                100.0 * dem::sim::OVERLAP_LIMIT_FRACTION
+            )
+        })?;
     for w in &sim.warnings {
         eprintln!("warning: {w}");
     }
@@ -501,8 +508,16 @@ mod tests {
         assert_eq!(p.origin_m, [0.15, 0.2045, 0.1375]);
         assert_eq!(p.slot_hi_m[2], 0.615);
         let close = |a: [f64; 3], b: [f64; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-15);
-        assert!(close(p.slot_lo_m, [0.1395, 0.194, 0.127]), "{:?}", p.slot_lo_m);
-        assert!(close(p.slot_hi_m, [0.1905, 0.415, 0.615]), "{:?}", p.slot_hi_m);
+        assert!(
+            close(p.slot_lo_m, [0.1395, 0.194, 0.127]),
+            "{:?}",
+            p.slot_lo_m
+        );
+        assert!(
+            close(p.slot_hi_m, [0.1905, 0.415, 0.615]),
+            "{:?}",
+            p.slot_hi_m
+        );
         assert_eq!(clear_slot(&mut bed, &p), 2);
         let kept: Vec<u64> = bed.atoms.iter().map(|a| a.id).collect();
         assert_eq!(kept, vec![1, 3, 5]);
@@ -532,7 +547,12 @@ mod tests {
             contacts: 0,
             blade_x_m: 0.0,
         };
-        let samples = [s(1, 0.2, 100.0), s(2, 0.3, -1.0), s(3, 0.5, -3.0), s(4, 0.738, 50.0)];
+        let samples = [
+            s(1, 0.2, 100.0),
+            s(2, 0.3, -1.0),
+            s(3, 0.5, -3.0),
+            s(4, 0.738, 50.0),
+        ];
         let (m, k) = window_mean(&samples, 0.3, 0.738).unwrap();
         assert_eq!(k, 2);
         assert_eq!(m, [-2.0, 0.0, -4.0]);
