@@ -59,6 +59,8 @@ impl Default for SimConfig {
 struct ISide {
     force_i_n: DVec3,
     torque_i_nm: DVec3,
+    /// EDEM rolling-torque magnitude on i (applied per body in the gather).
+    rolling_i_nm: f64,
 }
 
 /// What a pair contact hands to body j, stored in j order so the gather reads
@@ -67,6 +69,7 @@ struct ISide {
 struct JSide {
     force_i_n: DVec3,
     torque_j_nm: DVec3,
+    rolling_j_nm: f64,
 }
 
 /// Writes each pair's j side into its own slot of the j-ordered buffer from
@@ -114,10 +117,6 @@ pub struct Simulation {
     pair_forces: Vec<ISide>,
     pair_j_side: Vec<JSide>,
     wall_forces: Vec<ContactForces>,
-    /// |ω| per particle (refreshed by the first half-step), rad/s.
-    spin_rad_per_s: Vec<f64>,
-    /// I/(dt·n) per particle, n = its contact candidates (refreshed at rebuilds), N·m·s.
-    spin_stop_nm_s: Vec<f64>,
 }
 
 /// Largest overlap allowed at set-up and before a run warns, as a fraction of the radius.
@@ -227,8 +226,6 @@ impl Simulation {
             pair_forces: Vec::new(),
             pair_j_side: Vec::new(),
             wall_forces: Vec::new(),
-            spin_rad_per_s: Vec::new(),
-            spin_stop_nm_s: Vec::new(),
         };
         // room for a dense packing (about 3.5 candidates per sphere in a half list)
         neighbor::reserve(&mut sim.contacts, &mut sim.scratch, 5 * n + 1024, n + 64);
@@ -283,12 +280,8 @@ impl Simulation {
             pair_forces: Vec::new(),
             pair_j_side: Vec::new(),
             wall_forces: Vec::new(),
-            spin_rad_per_s: Vec::new(),
-            spin_stop_nm_s: Vec::new(),
         };
-        sim.refresh_spin();
         sim.adjacency.build(sim.particles.len(), &sim.contacts);
-        sim.refresh_spin_stop();
         sim.pair_forces
             .resize(sim.contacts.pairs.len(), ISide::default());
         sim.pair_j_side
@@ -300,27 +293,6 @@ impl Simulation {
 
     pub(crate) fn reference_positions(&self) -> &[DVec3] {
         &self.reference_position_m
-    }
-
-    fn refresh_spin(&mut self) {
-        self.spin_rad_per_s.clear();
-        self.spin_rad_per_s.extend(
-            self.particles
-                .angular_velocity_rad_per_s
-                .iter()
-                .map(|w| w.length()),
-        );
-    }
-
-    /// I/(dt·n) per particle after the candidate counts changed.
-    fn refresh_spin_stop(&mut self) {
-        let adj = &self.adjacency;
-        let dt = self.dt_s;
-        let inv_i = &self.particles.inv_inertia_per_kg_m2;
-        self.spin_stop_nm_s.clear();
-        self.spin_stop_nm_s.extend(
-            (0..self.particles.len()).map(|k| 1.0 / (inv_i[k] * dt * adj.count(k).max(1) as f64)),
-        );
     }
 
     fn uses_rolling_springs(&self) -> bool {
@@ -348,10 +320,6 @@ impl Simulation {
             rolling,
         );
         self.rebuilds += 1;
-        if sort || self.spin_rad_per_s.len() != self.particles.len() {
-            self.refresh_spin();
-        }
-        self.refresh_spin_stop();
         self.reference_position_m.clear();
         self.reference_position_m
             .extend_from_slice(&self.particles.position_m);
@@ -396,13 +364,11 @@ impl Simulation {
             .zip(p.inv_mass_per_kg.par_iter())
             .zip(p.inv_inertia_per_kg_m2.par_iter())
             .zip(reference.par_iter())
-            .zip(self.spin_rad_per_s.par_iter_mut())
             .with_min_len(1024)
-            .map(|((((((((x, v), w), f), t), im), ii), x0), spin)| {
+            .map(|(((((((x, v), w), f), t), im), ii), x0)| {
                 *v += *f * (half * *im);
                 *w += *t * (half * *ii);
                 *x += *v * dt;
-                *spin = w.length();
                 (*x - *x0).length_squared()
             })
             .reduce(|| 0.0, f64::max);
@@ -464,8 +430,6 @@ impl Simulation {
         let mass = &p.mass_kg;
         let inv_i = &p.inv_inertia_per_kg_m2;
         let mat = &p.material;
-        let spin = &self.spin_rad_per_s;
-        let stop = &self.spin_stop_nm_s;
         let j_side = SlotWriter(self.pair_j_side.as_mut_ptr(), self.pair_j_side.len());
         let j_slot = &self.adjacency.j_slot;
         let pair = |e: &PairEntry,
@@ -516,13 +480,9 @@ impl Simulation {
                 lever_j_m: rj,
                 rolling_lever_i_m: rli,
                 rolling_lever_j_m: rlj,
-                spin_stop_i_nm_s: stop[i],
-                spin_stop_j_nm_s: stop[j],
                 relative_velocity_m_per_s: vi - vj,
                 omega_i_rad_per_s: omg[i],
                 omega_j_rad_per_s: omg[j],
-                spin_i_rad_per_s: spin[i],
-                spin_j_rad_per_s: spin[j],
                 rolling_inertia_kg_m2: rolling_inertia,
             };
             let old = h.with_rolling(roll.as_ref().map_or(DVec3::ZERO, |r| **r));
@@ -532,11 +492,13 @@ impl Simulation {
                 JSide {
                     force_i_n: f.force_i_n,
                     torque_j_nm: f.torque_j_nm,
+                    rolling_j_nm: f.rolling_j_nm,
                 },
             );
             *out = ISide {
                 force_i_n: f.force_i_n,
                 torque_i_nm: f.torque_i_nm,
+                rolling_i_nm: f.rolling_i_nm,
             };
             *h = StoredHistory::from(&nh);
             if let Some(r) = roll {
@@ -593,13 +555,9 @@ impl Simulation {
                 lever_j_m: 0.0,
                 rolling_lever_i_m: rl,
                 rolling_lever_j_m: 0.0,
-                spin_stop_i_nm_s: stop[i],
-                spin_stop_j_nm_s: 0.0,
                 relative_velocity_m_per_s: vel[i] + omg[i].cross(-ri * n) - w.velocity_m_per_s,
                 omega_i_rad_per_s: omg[i],
                 omega_j_rad_per_s: DVec3::ZERO,
-                spin_i_rad_per_s: spin[i],
-                spin_j_rad_per_s: 0.0,
                 rolling_inertia_kg_m2: if epsd {
                     1.0 / inv_i[i] + mass[i] * rl * rl
                 } else {
@@ -642,6 +600,8 @@ impl Simulation {
         let wf = &self.wall_forces;
         let g = self.config.gravity_m_per_s2;
         let half = if kick { 0.5 * self.dt_s } else { 0.0 };
+        // time until the next force evaluation sees the spin (EDEM rolling torque)
+        let horizon = half + 0.5 * self.dt_s;
         let vmax2 = self.config.max_speed_m_per_s * self.config.max_speed_m_per_s;
         let bad = AtomicBool::new(false);
         p.force_n
@@ -656,21 +616,27 @@ impl Simulation {
             .for_each(|(k, (((((f, t), v), w), m), ii))| {
                 let mut force = *m * g;
                 let mut torque = DVec3::ZERO;
+                let mut rolling = 0.0;
                 // fixed order: pairs as body i, pairs as body j, walls
                 let [a, n] = adj.i_run[k];
                 for c in &pf[a as usize..(a + n) as usize] {
                     force += c.force_i_n;
                     torque += c.torque_i_nm;
+                    rolling += c.rolling_i_nm;
                 }
                 for c in &pjs[adj.j_start[k] as usize..adj.j_start[k + 1] as usize] {
                     force -= c.force_i_n;
                     torque += c.torque_j_nm;
+                    rolling += c.rolling_j_nm;
                 }
                 let [a, n] = adj.wall_run[k];
                 for c in &wf[a as usize..(a + n) as usize] {
                     force += c.force_i_n;
                     torque += c.torque_i_nm;
+                    rolling += c.rolling_i_nm;
                 }
+                torque +=
+                    contact::rolling::constant_torque_implicit(*w, torque, *ii, rolling, horizon);
                 *f = force;
                 *t = torque;
                 *v += force * (half / *m);

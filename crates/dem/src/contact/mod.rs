@@ -98,18 +98,10 @@ pub struct ContactKinematics {
     /// Centre-to-contact distances for rolling friction (EDEM: R_i − δ/2, wall R_i − δ), m.
     pub rolling_lever_i_m: f64,
     pub rolling_lever_j_m: f64,
-    /// Bound on the constant rolling torque per unit spin, I/(dt·n) with n the
-    /// body's number of contact candidates (0 for a wall), N·m·s: all its contacts
-    /// together can then stop a spin within one step but never reverse it.
-    pub spin_stop_i_nm_s: f64,
-    pub spin_stop_j_nm_s: f64,
     /// Velocity of i's surface relative to j's at the contact point, m/s.
     pub relative_velocity_m_per_s: DVec3,
     pub omega_i_rad_per_s: DVec3,
     pub omega_j_rad_per_s: DVec3,
-    /// |ω_i|, |ω_j| (precomputed once per particle and step), rad/s.
-    pub spin_i_rad_per_s: f64,
-    pub spin_j_rad_per_s: f64,
     /// Rolling inertia I_r for the elastic–plastic rolling dashpot, kg·m².
     pub rolling_inertia_kg_m2: f64,
 }
@@ -121,6 +113,12 @@ pub struct ContactForces {
     pub force_i_n: DVec3,
     pub torque_i_nm: DVec3,
     pub torque_j_nm: DVec3,
+    /// Magnitudes μ_r F_n R of EDEM's standard rolling torque on i and on j
+    /// (`RollingModel::ConstantTorque` only; not in the torques above): the
+    /// integrator applies their sum per body along −ω̂ of that body, implicitly
+    /// (see [`rolling::constant_torque_implicit`]), N·m.
+    pub rolling_i_nm: f64,
+    pub rolling_j_nm: f64,
 }
 
 /// Cut-off overlap of a pair: 0 for non-cohesive pairs, δ_c < 0 for JKR pairs.
@@ -203,27 +201,20 @@ pub fn evaluate(
     let mut torque_i = -k.lever_i_m * arm;
     let mut torque_j = -k.lever_j_m * arm;
     let mut rolling_hist = DVec3::ZERO;
+    let (mut rolling_i, mut rolling_j) = (0.0, 0.0);
     if p.rolling_friction > 0.0 {
         match models.rolling {
             RollingModel::ConstantTorque => {
-                torque_i += rolling::constant_torque_limited(
+                rolling_i = rolling::constant_torque_moment_nm(
                     p.rolling_friction,
                     normal.limit_n,
                     k.rolling_lever_i_m,
-                    k.omega_i_rad_per_s,
-                    k.spin_i_rad_per_s,
-                    k.spin_stop_i_nm_s,
                 );
-                if k.spin_stop_j_nm_s > 0.0 {
-                    torque_j += rolling::constant_torque_limited(
-                        p.rolling_friction,
-                        normal.limit_n,
-                        k.rolling_lever_j_m,
-                        k.omega_j_rad_per_s,
-                        k.spin_j_rad_per_s,
-                        k.spin_stop_j_nm_s,
-                    );
-                }
+                rolling_j = rolling::constant_torque_moment_nm(
+                    p.rolling_friction,
+                    normal.limit_n,
+                    k.rolling_lever_j_m,
+                );
             }
             RollingModel::RelativeConstantTorque => {
                 let w = k.omega_i_rad_per_s - k.omega_j_rad_per_s;
@@ -261,6 +252,8 @@ pub fn evaluate(
             force_i_n: force,
             torque_i_nm: torque_i,
             torque_j_nm: torque_j,
+            rolling_i_nm: rolling_i,
+            rolling_j_nm: rolling_j,
         },
         ContactHistory {
             tangential_m: tangential.history_m,
@@ -285,13 +278,9 @@ mod tests {
             lever_j_m: 0.01,
             rolling_lever_i_m: 0.01,
             rolling_lever_j_m: 0.01,
-            spin_stop_i_nm_s: 1e-2,
-            spin_stop_j_nm_s: 1e-2,
             relative_velocity_m_per_s: v,
             omega_i_rad_per_s: DVec3::ZERO,
             omega_j_rad_per_s: DVec3::ZERO,
-            spin_i_rad_per_s: 0.0,
-            spin_j_rad_per_s: 0.0,
             rolling_inertia_kg_m2: 1e-8,
         }
     }

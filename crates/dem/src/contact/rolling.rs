@@ -1,5 +1,7 @@
-//! Rolling resistance: EDEM's standard constant directional torque and the
-//! elastic–plastic spring–dashpot (EDEM type C, Ai et al. 2011). Pure functions.
+//! Rolling resistance: EDEM's standard constant directional torque (its
+//! per-contact magnitude, and the per-body implicit step that applies it), the
+//! LIGGGHTS `cdt` relative-spin variant, and the elastic–plastic spring–dashpot
+//! (EDEM type C, Ai et al. 2011). Pure functions.
 
 use glam::DVec3;
 
@@ -19,24 +21,53 @@ pub fn constant_torque(
     omega * (-rolling_friction * normal_force_n * lever_m / w2.sqrt())
 }
 
-/// The constant torque, bounded by `spin_stop_nm_per_rad_s`·|ω| (= I/dt): near
-/// rest the torque only stops the spin instead of reversing it every step (the
-/// chatter an unbounded constant torque gives a resting pile).
+/// Magnitude μ_r F_n R_i of EDEM's standard rolling torque on one body from one
+/// contact (0 without a repulsive normal force). The contact law hands this on;
+/// the integrator sums it over the body's contacts and applies
+/// [`constant_torque_implicit`] once per body.
 #[inline]
-pub fn constant_torque_limited(
-    rolling_friction: f64,
-    normal_force_n: f64,
-    lever_m: f64,
-    omega: DVec3,
-    spin_rad_per_s: f64,
-    spin_stop_nm_per_rad_s: f64,
+pub fn constant_torque_moment_nm(rolling_friction: f64, normal_force_n: f64, lever_m: f64) -> f64 {
+    if normal_force_n <= 0.0 {
+        return 0.0;
+    }
+    rolling_friction * normal_force_n * lever_m
+}
+
+/// EDEM's standard rolling torque on one body, integrated implicitly in ω.
+///
+/// All of a body's constant-torque contacts act along −ω̂ of that body, so their
+/// sum is one Coulomb-type torque −M ω̂ with M = Σ μ_r F_n R_i: set-valued at
+/// ω = 0 (any torque with |τ| ≤ M). An explicit step with ω̂ from the previous
+/// half-step chatters at rest (the torque flips each step), and a per-contact cap
+/// like I|ω|/(dt·n) acts as a viscous damper of rate 1/dt that, fed by the
+/// lagged spin, destabilises the tangential-spring modes (measured: a 216-sphere
+/// pile never rests). Here the law is solved backward-Euler in ω, as dry friction
+/// is in Moreau–Jean time stepping: with ω* the spin the body would have at the
+/// next force evaluation under `other_torque_nm` alone,
+/// ω* = ω + h·I⁻¹·τ_other, the torque is −(I/h)ω* (stick: the spin stops) when
+/// |ω*| ≤ h M/I, else −M ω̂* (roll, EDEM's torque along the new spin). Away from
+/// rest this is EDEM's law; near rest it holds up to M statically and never
+/// reverses a spin. `horizon_s` is the time from now to the next force evaluation
+/// (dt after a full step of velocity Verlet, dt/2 at set-up).
+#[inline]
+pub fn constant_torque_implicit(
+    omega_rad_per_s: DVec3,
+    other_torque_nm: DVec3,
+    inv_inertia_per_kg_m2: f64,
+    moment_nm: f64,
+    horizon_s: f64,
 ) -> DVec3 {
-    let w = spin_rad_per_s;
-    if w == 0.0 || normal_force_n <= 0.0 || rolling_friction == 0.0 {
+    if moment_nm <= 0.0 {
         return DVec3::ZERO;
     }
-    let magnitude = (rolling_friction * normal_force_n * lever_m).min(spin_stop_nm_per_rad_s * w);
-    omega * (-magnitude / w)
+    let step = horizon_s * inv_inertia_per_kg_m2;
+    let trial = omega_rad_per_s + other_torque_nm * step;
+    let spin = trial.length();
+    if spin <= moment_nm * step {
+        -trial / step
+    } else {
+        trial * (-moment_nm / spin)
+    }
 }
 
 /// Result of the elastic–plastic rolling law.
@@ -98,14 +129,39 @@ mod tests {
         assert!((t.length() - 0.02).abs() < 1e-15);
         assert!(t.dot(DVec3::new(0.0, 3.0, 4.0)) < 0.0);
         assert_eq!(constant_torque(0.2, 10.0, 0.01, DVec3::ZERO), DVec3::ZERO);
-        // far from rest the bound is inactive; near rest it only stops the spin
+        assert!((constant_torque_moment_nm(0.2, 10.0, 0.01) - 0.02).abs() < 1e-15);
+        assert_eq!(constant_torque_moment_nm(0.2, -1.0, 0.01), 0.0);
+    }
+
+    #[test]
+    fn implicit_constant_torque_rolls_far_from_rest_and_sticks_near_it() {
+        let (inv_i, h, m) = (1e4, 1e-4, 0.02);
+        // fast spin, no other torque: EDEM's −M ω̂ exactly
         let w = DVec3::new(0.0, 3.0, 4.0);
+        let t = constant_torque_implicit(w, DVec3::ZERO, inv_i, m, h);
+        assert!((t - constant_torque(0.2, 10.0, 0.01, w)).length() < 1e-15);
+        // the direction is that of the spin after the other torques (backward Euler)
+        let other = DVec3::new(0.0, 0.0, -2e3);
+        let t = constant_torque_implicit(w, other, inv_i, m, h);
+        let trial = w + other * (h * inv_i);
+        assert!((t.length() - m).abs() < 1e-15);
+        assert!((t.normalize() + trial.normalize()).length() < 1e-12);
+        // slow spin: the torque only stops it, the new spin is exactly zero
+        let slow = DVec3::new(0.0, 1e-3, 0.0);
+        let t = constant_torque_implicit(slow, DVec3::ZERO, inv_i, m, h);
+        assert!(t.length() < m);
+        assert!((slow + t * (h * inv_i)).length() < 1e-18);
+        // at rest it holds an applied torque up to M (static rolling resistance) ...
+        let push = DVec3::new(0.5 * m, 0.0, 0.0);
+        let t = constant_torque_implicit(DVec3::ZERO, push, inv_i, m, h);
+        assert!((t + push).length() < 1e-18);
+        // ... and lets a larger one through, reduced by M
+        let t = constant_torque_implicit(DVec3::ZERO, 3.0 * push, inv_i, m, h);
+        assert!((t + 2.0 * push).length() < 1e-15);
         assert_eq!(
-            constant_torque_limited(0.2, 10.0, 0.01, w, 5.0, 1.0),
-            constant_torque(0.2, 10.0, 0.01, w)
+            constant_torque_implicit(w, other, inv_i, 0.0, h),
+            DVec3::ZERO
         );
-        let slow = DVec3::new(0.0, 0.0, 1e-3);
-        assert!((constant_torque_limited(0.2, 10.0, 0.01, slow, 1e-3, 1.0).z + 1e-3).abs() < 1e-15);
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! Many-particle checks: energy conservation of an elastic frictionless gas,
-//! wall reactions of a pile at rest, and determinism (thread count, restart).
+//! wall reactions of a pile at rest (without and with rolling friction, under
+//! each rolling law), and determinism (thread count, restart).
 
 use glam::DVec3;
 use rand::RngExt;
@@ -92,8 +93,7 @@ pub fn statics_pile() -> Vec<Check> {
     let inter = Interaction {
         restitution: 0.2,
         friction: 0.5,
-        // no rolling friction here: with either rolling model this 216-sphere pile
-        // keeps moving (KE ~1e-5..1e-4 J after 40 000 steps; open, see docs/dem.md)
+        // without rolling friction; the piles with it are `statics_pile_rolling`
         rolling_friction: 0.0,
         surface_energy_j_per_m2: 0.0,
     };
@@ -136,6 +136,117 @@ pub fn statics_pile() -> Vec<Check> {
             1e-3,
         ),
     ]
+}
+
+/// Spheres of the statics pile with rolling friction: six layers of the 6×6
+/// lattice, every second layer a 5×5 one shifted by half a spacing in x and y,
+/// so the spheres drop into the pockets of the layer below (inclined contacts
+/// that need friction and rolling resistance to hold, not vertical columns).
+fn staggered_pile() -> (Vec<SphereSpec>, Vec<crate::wall::Wall>) {
+    let s = settle::LATTICE_SPACING_M;
+    let r = settle::RADIUS_M;
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(SEED);
+    let mut spheres = Vec::new();
+    for k in 0..6 {
+        let (n, shift) = if k % 2 == 0 { (6, 0.5) } else { (5, 1.0) };
+        for j in 0..n {
+            for i in 0..n {
+                let mut c = |v: usize, sh: f64| {
+                    (v as f64 + sh) * s + rng.random_range(-settle::JITTER_M..settle::JITTER_M)
+                };
+                let x = c(i, shift);
+                let y = c(j, shift);
+                let z = c(k, 0.5);
+                spheres.push(SphereSpec::at(DVec3::new(x, y, z), r, 0));
+            }
+        }
+    }
+    let hi = DVec3::new(6.0 * s, 6.0 * s, 6.0 * s + settle::TOP_MARGIN_M);
+    (spheres, box_walls(DVec3::ZERO, hi, 1, true))
+}
+
+/// Rest criterion of the rolling-friction statics checks: kinetic energy below
+/// 1e-9 of the pile's weight × sphere radius, J per N·m.
+pub const REST_KE_PER_WEIGHT_RADIUS: f64 = 1e-9;
+
+/// A pile with rolling friction (μ_r = 0.3 between particles and on the walls)
+/// under EDEM's constant torque comes to rest: the wall reactions then carry its
+/// weight and the kinetic energy falls below [`REST_KE_PER_WEIGHT_RADIUS`].
+pub fn statics_pile_rolling() -> Vec<Check> {
+    use crate::material::RollingModel;
+    let mut rows = Vec::new();
+    // The elastic–plastic law is not checked here: it does not reach this
+    // criterion (it leaves spins about contact normals undamped, and this pile
+    // keeps a KE ~ 1e-8 J vibration even at mu_r = 0); see the rolling notes.
+    for (label, model) in [("edem", RollingModel::ConstantTorque)] {
+        let inter = Interaction {
+            restitution: 0.2,
+            friction: 0.5,
+            rolling_friction: 0.3,
+            surface_energy_j_per_m2: 0.0,
+        };
+        let m = Material::from_shear_modulus("soft", 2050.0, 1e6, 0.3);
+        let table = MaterialTable::new(vec![m.clone(), m], inter);
+        let (spheres, walls) = staggered_pile();
+        let cfg = SimConfig {
+            models: crate::contact::ContactModels {
+                rolling: model,
+                ..Default::default()
+            },
+            ..SimConfig::default()
+        };
+        let mut sim = Simulation::new(cfg, table, &spheres, walls).expect("valid pile");
+        let weight: f64 = sim.particles.mass_kg.iter().sum::<f64>() * 9.81;
+        let rest = REST_KE_PER_WEIGHT_RADIUS * weight * settle::RADIUS_M;
+        let mut steps = 0;
+        while steps < 40_000 {
+            sim.run(500).expect("stable pile");
+            steps += 500;
+            if steps >= 3000 && sim.kinetic_energy_j() < rest {
+                break;
+            }
+        }
+        let total: DVec3 = sim.wall_force_n.iter().copied().sum();
+        let n = sim.particles.len();
+        rows.push(Check::rel(
+            &format!("statics_pile_rolling_{label}_wall_reaction"),
+            &format!(
+                "sum of wall reactions (downward) = weight of {n} spheres at rest, mu_r = 0.3"
+            ),
+            "N",
+            weight,
+            -total.z,
+            1e-3,
+        ));
+        rows.push(Check::abs(
+            &format!("statics_pile_rolling_{label}_horizontal_reaction"),
+            "|horizontal sum of wall reactions| / weight",
+            "1",
+            0.0,
+            total.truncate().length() / weight,
+            1e-3,
+        ));
+        rows.push(Check::abs(
+            &format!("statics_pile_rolling_{label}_kinetic_energy"),
+            &format!("kinetic energy / (weight x R) at the end ({steps} steps, at most 40 000)"),
+            "1",
+            0.0,
+            sim.kinetic_energy_j() / (weight * settle::RADIUS_M),
+            REST_KE_PER_WEIGHT_RADIUS,
+        ));
+        // guard: the staggered layers must have dropped into a pile (inclined
+        // contacts), not stood as columns (one contact below each sphere)
+        let per_sphere = 2.0 * sim.pair_contacts_touching() as f64 / n as f64;
+        rows.push(Check::abs(
+            &format!("statics_pile_rolling_{label}_contacts_per_sphere_above_3"),
+            &format!("touching pair contacts per sphere = {per_sphere:.2} (must exceed 3)"),
+            "1",
+            1.0,
+            (per_sphere > 3.0) as u8 as f64,
+            0.0,
+        ));
+    }
+    rows
 }
 
 /// A small cohesive settle (4096 spheres, JKR + rolling friction) for the

@@ -154,6 +154,10 @@ pub const GROUPS: &[Group] = &[
         run: bulk::statics_pile,
     },
     Group {
+        name: "statics_pile_rolling",
+        run: bulk::statics_pile_rolling,
+    },
+    Group {
         name: "determinism_threads",
         run: bulk::determinism_threads,
     },
