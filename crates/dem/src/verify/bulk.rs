@@ -177,7 +177,7 @@ pub fn statics_pile_rolling() -> Vec<Check> {
     let mut rows = Vec::new();
     // The elastic–plastic law is not checked here: it does not reach this
     // criterion (it leaves spins about contact normals undamped, and this pile
-    // keeps a KE ~ 1e-8 J vibration even at mu_r = 0); see the rolling notes.
+    // keeps a KE ~ 1e-8 J vibration even at mu_r = 0); docs/rolling-friction.md.
     for (label, model) in [("edem", RollingModel::ConstantTorque)] {
         let inter = Interaction {
             restitution: 0.2,

@@ -7,6 +7,7 @@ mod bulk;
 mod impact;
 mod jkr;
 mod motion;
+mod rolling;
 
 use serde::Serialize;
 
@@ -152,6 +153,10 @@ pub const GROUPS: &[Group] = &[
     Group {
         name: "statics_pile",
         run: bulk::statics_pile,
+    },
+    Group {
+        name: "rolling_friction_incline",
+        run: rolling::rolling_friction_incline,
     },
     Group {
         name: "statics_pile_rolling",
