@@ -590,8 +590,9 @@ impl Simulation {
         }
     }
 
-    /// Sum each particle's contacts in adjacency order, add gravity and (if `kick`)
-    /// apply the second half-step; stops with the first unstable particle.
+    /// Sum each particle's contacts in adjacency order, add gravity and EDEM's
+    /// rolling torque (per body, implicit in ω: `rolling::constant_torque_implicit`)
+    /// and (if `kick`) apply the second half-step; stops with the first unstable particle.
     fn gather(&mut self, kick: bool) -> Result<()> {
         let p = &mut self.particles;
         let adj = &self.adjacency;

@@ -170,15 +170,27 @@ fn staggered_pile() -> (Vec<SphereSpec>, Vec<crate::wall::Wall>) {
 pub const REST_KE_PER_WEIGHT_RADIUS: f64 = 1e-9;
 
 /// A pile with rolling friction (μ_r = 0.3 between particles and on the walls)
-/// under EDEM's constant torque comes to rest: the wall reactions then carry its
-/// weight and the kinetic energy falls below [`REST_KE_PER_WEIGHT_RADIUS`].
+/// comes to rest under EDEM's constant torque and under the elastic–plastic law:
+/// the wall reactions then carry its weight and the kinetic energy falls below
+/// [`REST_KE_PER_WEIGHT_RADIUS`].
 pub fn statics_pile_rolling() -> Vec<Check> {
     use crate::material::RollingModel;
     let mut rows = Vec::new();
-    // The elastic–plastic law is not checked here: it does not reach this
-    // criterion (it leaves spins about contact normals undamped, and this pile
-    // keeps a KE ~ 1e-8 J vibration even at mu_r = 0); docs/rolling-friction.md.
-    for (label, model) in [("edem", RollingModel::ConstantTorque)] {
+    // The elastic–plastic law runs at 0.1 T_R: at the default 0.2 T_R this pile
+    // keeps a KE ~ 1e-9..1e-7 J vibration under it and also with mu_r = 0 (a
+    // time-step limit of the tangential/rotational modes of spheres with up to 8
+    // contacts, not of the rolling law: at 0.15 and 0.1 T_R both rest; the EDEM
+    // law rests at 0.2 T_R because sticking locks those rotations);
+    // docs/rolling-friction.md.
+    for (label, model, rayleigh_fraction, max_steps) in [
+        ("edem", RollingModel::ConstantTorque, 0.2, 40_000),
+        (
+            "elastic_plastic",
+            RollingModel::ElasticPlastic { damping_ratio: 0.3 },
+            0.1,
+            80_000,
+        ),
+    ] {
         let inter = Interaction {
             restitution: 0.2,
             friction: 0.5,
@@ -193,13 +205,14 @@ pub fn statics_pile_rolling() -> Vec<Check> {
                 rolling: model,
                 ..Default::default()
             },
+            rayleigh_fraction,
             ..SimConfig::default()
         };
         let mut sim = Simulation::new(cfg, table, &spheres, walls).expect("valid pile");
         let weight: f64 = sim.particles.mass_kg.iter().sum::<f64>() * 9.81;
         let rest = REST_KE_PER_WEIGHT_RADIUS * weight * settle::RADIUS_M;
         let mut steps = 0;
-        while steps < 40_000 {
+        while steps < max_steps {
             sim.run(500).expect("stable pile");
             steps += 500;
             if steps >= 3000 && sim.kinetic_energy_j() < rest {
@@ -228,7 +241,9 @@ pub fn statics_pile_rolling() -> Vec<Check> {
         ));
         rows.push(Check::abs(
             &format!("statics_pile_rolling_{label}_kinetic_energy"),
-            &format!("kinetic energy / (weight x R) at the end ({steps} steps, at most 40 000)"),
+            &format!(
+                "kinetic energy / (weight x R) at the end ({steps} steps at {rayleigh_fraction} T_R, at most {max_steps})"
+            ),
             "1",
             0.0,
             sim.kinetic_energy_j() / (weight * settle::RADIUS_M),
