@@ -69,25 +69,30 @@ def window_fx(rows):
     sel = [r[1] for r in rows if LO <= r[0] < HI]
     return statistics.mean(sel) if sel else float("nan")
 
-print(f"{'pair':>4} {'liggghts ps/s':>14} {'soilbin ps/s':>14} {'ratio':>7} {'lig Fx N':>9} {'sb Fx N':>9} "
-      f"{'lig RSS MiB':>11} {'sb RSS MiB':>10} {'lig loop s':>10} {'sb loop s':>9} {'foreign cpu s':>13}")
-ratios, lig_fx, sb_fx = [], [], []
+print(f"{'pair':>4} {'liggghts ps/s':>14} {'soilbin ps/s':>14} {'ratio':>7} {'cpu ratio':>9} {'lig Fx N':>9} {'sb Fx N':>9} "
+      f"{'lig RSS MiB':>11} {'sb RSS MiB':>10} {'lig loop s':>10} {'sb loop s':>9} {'lig cpu s':>9} {'sb cpu s':>8} {'foreign cpu s':>13}")
+ratios, cpu_ratios, lig_fx, sb_fx = [], [], [], []
 for k in range(1, pairs + 1):
     l = lig[k - 1]
     s = json.load(open(f"{work}/soilbin_r{k}.json"))
     lps, sps = float(l["ps_per_s_loop"]), s["particle_steps_per_s"]
     lf = window_fx(lig_series(k))
     sf = s["mean_fx_window_n"] if s["mean_fx_window_n"] is not None else float("nan")
-    ratios.append(sps / lps); lig_fx.append(lf); sb_fx.append(sf)
-    print(f"{k:>4} {lps:>14.4e} {sps:>14.4e} {sps/lps:>7.3f} {lf:>9.1f} {sf:>9.1f} "
+    # CPU time: LIGGGHTS user+sys of the whole process (includes ~0.5 s of start-up), soilbin the loop's
+    lcpu = float(l["user_s"]) + float(l["sys_s"])
+    scpu = s.get("loop_cpu_s") or float("nan")
+    cr = (lcpu / scpu) if scpu > 0 else float("nan")
+    ratios.append(sps / lps); cpu_ratios.append(cr); lig_fx.append(lf); sb_fx.append(sf)
+    print(f"{k:>4} {lps:>14.4e} {sps:>14.4e} {sps/lps:>7.3f} {cr:>9.3f} {lf:>9.1f} {sf:>9.1f} "
           f"{float(l['maxrss_MiB']):>11.1f} {s['peak_rss_mib']:>10.1f} {float(l['loop_s']):>10.2f} {s['wall_s']:>9.2f} "
-          f"{l['foreign_cpu_s']:>13}")
+          f"{lcpu:>9.2f} {scpu:>8.2f} {l['foreign_cpu_s']:>13}")
 s = json.load(open(f"{work}/soilbin_r1.json"))
 print(f"threads/ranks: {np_}; particles: liggghts {lig[0]['N']}, soilbin {s['particles']} "
       f"({s['particles_deleted']} deleted of {s['bed_particles']}); steps: {s['steps']}; "
       f"soilbin {s['soilbin_version']}, rolling model: {s['rolling']}")
 print(f"dt: soilbin {s['dt_s']:.6e} s, liggghts {float(params['DT']):.6e} s")
-print(f"median throughput ratio soilbin/liggghts: {statistics.median(ratios):.3f}")
+print(f"median throughput ratio soilbin/liggghts: {statistics.median(ratios):.3f} (loop wall time); "
+      f"{statistics.median(cpu_ratios):.3f} (CPU time, less sensitive to other tenants)")
 sb, lg = statistics.median(sb_fx), statistics.median(lig_fx)
 lo_band = min(abs(lg), abs(LAMMPS_FX_N)) * 0.9
 hi_band = max(abs(lg), abs(LAMMPS_FX_N)) * 1.1

@@ -327,12 +327,11 @@ impl Simulation {
             .par_iter_mut()
             .zip(p.velocity_m_per_s.par_iter_mut())
             .zip(p.angular_velocity_rad_per_s.par_iter_mut())
-            .zip(self.spin_rad_per_s.par_iter_mut())
             .zip(p.clump.par_iter())
             .zip(p.body_offset_m.par_iter())
             .zip(reference.par_iter())
             .with_min_len(2048)
-            .map(|((((((x, v), w), spin), &k), o), x0)| {
+            .map(|(((((x, v), w), &k), o), x0)| {
                 if k == NO_CLUMP {
                     return 0.0;
                 }
@@ -344,7 +343,6 @@ impl Simulation {
                 let omega = c.angular_velocity_rad_per_s[k];
                 *v = c.velocity_m_per_s[k] + omega.cross(r);
                 *w = omega;
-                *spin = omega.length();
                 (*x - *x0).length_squared()
             })
             .reduce(|| 0.0, f64::max)
@@ -357,6 +355,8 @@ impl Simulation {
             return Ok(());
         }
         let half = if kick { 0.5 * self.dt_s } else { 0.0 };
+        // time until the next force evaluation sees the spin (as in the gather)
+        let horizon = half + 0.5 * self.dt_s;
         let g = self.config.gravity_m_per_s2;
         let vmax = self.config.max_speed_m_per_s;
         let p = &self.particles;
@@ -377,11 +377,28 @@ impl Simulation {
             .for_each(|(k, ((((((((f, t), v), l), w), x), q), m), i))| {
                 let mut force = *m * g;
                 let mut torque = DVec3::ZERO;
+                let mut moment = 0.0;
                 for &s in &members[start[k] as usize..start[k + 1] as usize] {
                     let s = s as usize;
                     let fs = p.force_n[s];
                     force += fs;
                     torque += (p.position_m[s] - *x).cross(fs) + p.torque_nm[s];
+                    moment += p.rolling_moment_nm[s];
+                }
+                if moment > 0.0 {
+                    // EDEM's rolling torque once per body, backward Euler in the
+                    // spin as for spheres (`rolling::constant_torque_implicit`):
+                    // stick if the torque that stops the body by the next force
+                    // evaluation is within the summed moment, else −M along the
+                    // trial spin. With a full inertia tensor this is the same rule
+                    // written with angular momentum.
+                    let l_trial = *l + torque * horizon;
+                    let stop = -l_trial / horizon;
+                    torque += if stop.length() <= moment {
+                        stop
+                    } else {
+                        angular_velocity(*q, l_trial, *i).normalize_or_zero() * -moment
+                    };
                 }
                 *f = force;
                 *t = torque;

@@ -61,6 +61,9 @@ pub struct ParticleStore {
     pub force_n: Vec<DVec3>,
     #[serde(skip)]
     pub torque_nm: Vec<DVec3>,
+    /// Sum of the EDEM rolling-torque magnitudes on a clump member this step
+    /// (its clump applies them once per body), N·m; unused for free spheres.
+    pub rolling_moment_nm: Vec<f64>,
 }
 
 impl ParticleStore {
@@ -115,6 +118,7 @@ impl ParticleStore {
         self.torque_nm.push(DVec3::ZERO);
         self.clump.push(crate::clump::NO_CLUMP);
         self.body_offset_m.push(DVec3::ZERO);
+        self.rolling_moment_nm.push(0.0);
         Ok(())
     }
 
@@ -161,6 +165,7 @@ impl ParticleStore {
         apply(&mut self.torque_nm, order, &mut s.vectors);
         apply(&mut self.clump, order, &mut s.u32s);
         apply(&mut self.body_offset_m, order, &mut s.vectors);
+        apply(&mut self.rolling_moment_nm, order, &mut s.f64s);
     }
 
     /// Index of the particle with stable id `id` (linear scan; for tests and tools).

@@ -63,6 +63,8 @@ impl Default for SimConfig {
 struct ISide {
     force_i_n: DVec3,
     torque_i_nm: DVec3,
+    /// EDEM rolling-torque magnitude on i (applied per body in the gather).
+    rolling_i_nm: f64,
 }
 
 /// What a pair contact hands to body j, stored in j order so the gather reads
@@ -71,6 +73,7 @@ struct ISide {
 struct JSide {
     force_i_n: DVec3,
     torque_j_nm: DVec3,
+    rolling_j_nm: f64,
 }
 
 /// Writes each pair's j side into its own slot of the j-ordered buffer from
@@ -134,13 +137,11 @@ pub struct Simulation {
     pair_forces: Vec<ISide>,
     pair_j_side: Vec<JSide>,
     wall_forces: Vec<ContactForces>,
-    /// |ω| per particle (refreshed by the first half-step), rad/s.
-    pub(crate) spin_rad_per_s: Vec<f64>,
-    /// I/(dt·n) per particle, n = its contact candidates (refreshed at rebuilds), N·m·s.
-    pub(crate) spin_stop_nm_s: Vec<f64>,
-    /// Force and torque of the tools on each particle this step (zero off the tools).
+    /// Force, torque and EDEM rolling moment of the tools on each particle this
+    /// step (zero off the tools; added in the gather).
     pub(crate) tool_force_n: Vec<DVec3>,
     pub(crate) tool_torque_nm: Vec<DVec3>,
+    pub(crate) tool_rolling_nm: Vec<f64>,
 }
 
 /// Largest overlap allowed at set-up and before a run warns, as a fraction of the radius.
@@ -289,10 +290,9 @@ impl Simulation {
             pair_forces: Vec::new(),
             pair_j_side: Vec::new(),
             wall_forces: Vec::new(),
-            spin_rad_per_s: Vec::new(),
-            spin_stop_nm_s: Vec::new(),
             tool_force_n: vec![DVec3::ZERO; n],
             tool_torque_nm: vec![DVec3::ZERO; n],
+            tool_rolling_nm: vec![0.0; n],
         };
         // room for a dense packing (about 3.5 candidates per sphere in a half list)
         neighbor::reserve(&mut sim.contacts, &mut sim.scratch, 5 * n + 1024, n + 64);
@@ -314,7 +314,7 @@ impl Simulation {
         sim.compute_contact_forces();
         sim.tool_contacts();
         sim.gather(false)?;
-        sim.apply_tool_forces(false);
+        sim.clear_tool_buffers();
         sim.clump_forces(false)?;
         sim.wall_reactions();
         Ok(sim)
@@ -352,22 +352,20 @@ impl Simulation {
             pair_forces: Vec::new(),
             pair_j_side: Vec::new(),
             wall_forces: Vec::new(),
-            spin_rad_per_s: Vec::new(),
-            spin_stop_nm_s: Vec::new(),
             tool_force_n: Vec::new(),
             tool_torque_nm: Vec::new(),
+            tool_rolling_nm: Vec::new(),
         };
         let n = sim.particles.len();
         sim.tool_force_n.resize(n, DVec3::ZERO);
         sim.tool_torque_nm.resize(n, DVec3::ZERO);
+        sim.tool_rolling_nm.resize(n, 0.0);
         sim.clumps
             .refresh_members(&sim.particles.clump, &sim.particles.id);
         for t in &mut sim.tools {
             t.restore();
         }
-        sim.refresh_spin();
         sim.adjacency.build(sim.particles.len(), &sim.contacts);
-        sim.refresh_spin_stop();
         sim.pair_forces
             .resize(sim.contacts.pairs.len(), ISide::default());
         sim.pair_j_side
@@ -379,27 +377,6 @@ impl Simulation {
 
     pub(crate) fn reference_positions(&self) -> &[DVec3] {
         &self.reference_position_m
-    }
-
-    fn refresh_spin(&mut self) {
-        self.spin_rad_per_s.clear();
-        self.spin_rad_per_s.extend(
-            self.particles
-                .angular_velocity_rad_per_s
-                .iter()
-                .map(|w| w.length()),
-        );
-    }
-
-    /// I/(dt·n) per particle after the candidate counts changed.
-    fn refresh_spin_stop(&mut self) {
-        let adj = &self.adjacency;
-        let dt = self.dt_s;
-        let inv_i = &self.particles.inv_inertia_per_kg_m2;
-        self.spin_stop_nm_s.clear();
-        self.spin_stop_nm_s.extend(
-            (0..self.particles.len()).map(|k| 1.0 / (inv_i[k] * dt * adj.count(k).max(1) as f64)),
-        );
     }
 
     fn uses_rolling_springs(&self) -> bool {
@@ -427,10 +404,6 @@ impl Simulation {
             rolling,
         );
         self.rebuilds += 1;
-        if sort || self.spin_rad_per_s.len() != self.particles.len() {
-            self.refresh_spin();
-        }
-        self.refresh_spin_stop();
         self.reference_position_m.clear();
         self.reference_position_m
             .extend_from_slice(&self.particles.position_m);
@@ -480,13 +453,11 @@ impl Simulation {
             .zip(p.inv_mass_per_kg.par_iter())
             .zip(p.inv_inertia_per_kg_m2.par_iter())
             .zip(reference.par_iter())
-            .zip(self.spin_rad_per_s.par_iter_mut())
             .with_min_len(1024)
-            .map(|((((((((x, v), w), f), t), im), ii), x0), spin)| {
+            .map(|(((((((x, v), w), f), t), im), ii), x0)| {
                 *v += *f * (half * *im);
                 *w += *t * (half * *ii);
                 *x += *v * dt;
-                *spin = w.length();
                 (*x - *x0).length_squared()
             })
             .reduce(|| 0.0, f64::max);
@@ -528,7 +499,7 @@ impl Simulation {
         self.step += 1;
         self.time_s += self.dt_s;
         self.gather(true)?;
-        self.apply_tool_forces(true);
+        self.clear_tool_buffers();
         self.clump_forces(true)?;
         self.timers.add(Stage::GatherIntegrate, t0);
 
@@ -559,8 +530,6 @@ impl Simulation {
         let mass = &p.mass_kg;
         let inv_i = &p.inv_inertia_per_kg_m2;
         let mat = &p.material;
-        let spin = &self.spin_rad_per_s;
-        let stop = &self.spin_stop_nm_s;
         let j_side = SlotWriter(self.pair_j_side.as_mut_ptr(), self.pair_j_side.len());
         let j_slot = &self.adjacency.j_slot;
         let pair = |e: &PairEntry,
@@ -611,13 +580,9 @@ impl Simulation {
                 lever_j_m: rj,
                 rolling_lever_i_m: rli,
                 rolling_lever_j_m: rlj,
-                spin_stop_i_nm_s: stop[i],
-                spin_stop_j_nm_s: stop[j],
                 relative_velocity_m_per_s: vi - vj,
                 omega_i_rad_per_s: omg[i],
                 omega_j_rad_per_s: omg[j],
-                spin_i_rad_per_s: spin[i],
-                spin_j_rad_per_s: spin[j],
                 rolling_inertia_kg_m2: rolling_inertia,
             };
             let old = h.with_rolling(roll.as_ref().map_or(DVec3::ZERO, |r| **r));
@@ -627,11 +592,13 @@ impl Simulation {
                 JSide {
                     force_i_n: f.force_i_n,
                     torque_j_nm: f.torque_j_nm,
+                    rolling_j_nm: f.rolling_j_nm,
                 },
             );
             *out = ISide {
                 force_i_n: f.force_i_n,
                 torque_i_nm: f.torque_i_nm,
+                rolling_i_nm: f.rolling_i_nm,
             };
             *h = StoredHistory::from(&nh);
             if let Some(r) = roll {
@@ -688,13 +655,9 @@ impl Simulation {
                 lever_j_m: 0.0,
                 rolling_lever_i_m: rl,
                 rolling_lever_j_m: 0.0,
-                spin_stop_i_nm_s: stop[i],
-                spin_stop_j_nm_s: 0.0,
                 relative_velocity_m_per_s: vel[i] + omg[i].cross(-ri * n) - w.velocity_m_per_s,
                 omega_i_rad_per_s: omg[i],
                 omega_j_rad_per_s: DVec3::ZERO,
-                spin_i_rad_per_s: spin[i],
-                spin_j_rad_per_s: 0.0,
                 rolling_inertia_kg_m2: if epsd {
                     1.0 / inv_i[i] + mass[i] * rl * rl
                 } else {
@@ -727,8 +690,9 @@ impl Simulation {
         }
     }
 
-    /// Sum each particle's contacts in adjacency order, add gravity and (if `kick`)
-    /// apply the second half-step; stops with the first unstable particle.
+    /// Sum each particle's contacts in adjacency order, add gravity and EDEM's
+    /// rolling torque (per body, implicit in ω: `rolling::constant_torque_implicit`)
+    /// and (if `kick`) apply the second half-step; stops with the first unstable particle.
     fn gather(&mut self, kick: bool) -> Result<()> {
         let p = &mut self.particles;
         let adj = &self.adjacency;
@@ -737,8 +701,12 @@ impl Simulation {
         let wf = &self.wall_forces;
         let g = self.config.gravity_m_per_s2;
         let half = if kick { 0.5 * self.dt_s } else { 0.0 };
+        // time until the next force evaluation sees the spin (EDEM rolling torque)
+        let horizon = half + 0.5 * self.dt_s;
         let vmax2 = self.config.max_speed_m_per_s * self.config.max_speed_m_per_s;
         let bad = AtomicBool::new(false);
+        let tools = !self.tools.is_empty();
+        let (tf, tt, tr) = (&self.tool_force_n, &self.tool_torque_nm, &self.tool_rolling_nm);
         p.force_n
             .par_iter_mut()
             .zip(p.torque_nm.par_iter_mut())
@@ -747,26 +715,44 @@ impl Simulation {
             .zip(p.mass_kg.par_iter())
             .zip(p.inv_inertia_per_kg_m2.par_iter())
             .zip(p.clump.par_iter())
+            .zip(p.rolling_moment_nm.par_iter_mut())
             .enumerate()
             .with_min_len(1024)
-            .for_each(|(k, ((((((f, t), v), w), m), ii), c))| {
+            .for_each(|(k, (((((((f, t), v), w), m), ii), c), moment))| {
                 // gravity acts once on a clump's body, not on its members
                 let mut force = if *c == NO_CLUMP { *m * g } else { DVec3::ZERO };
                 let mut torque = DVec3::ZERO;
+                let mut rolling = 0.0;
                 // fixed order: pairs as body i, pairs as body j, walls
                 let [a, n] = adj.i_run[k];
                 for c in &pf[a as usize..(a + n) as usize] {
                     force += c.force_i_n;
                     torque += c.torque_i_nm;
+                    rolling += c.rolling_i_nm;
                 }
                 for c in &pjs[adj.j_start[k] as usize..adj.j_start[k + 1] as usize] {
                     force -= c.force_i_n;
                     torque += c.torque_j_nm;
+                    rolling += c.rolling_j_nm;
                 }
                 let [a, n] = adj.wall_run[k];
                 for c in &wf[a as usize..(a + n) as usize] {
                     force += c.force_i_n;
                     torque += c.torque_i_nm;
+                    rolling += c.rolling_i_nm;
+                }
+                if tools {
+                    force += tf[k];
+                    torque += tt[k];
+                    rolling += tr[k];
+                }
+                if *c == NO_CLUMP {
+                    torque += contact::rolling::constant_torque_implicit(
+                        *w, torque, *ii, rolling, horizon,
+                    );
+                } else {
+                    // a clump applies its members' rolling moments once, on the body
+                    *moment = rolling;
                 }
                 *f = force;
                 *t = torque;

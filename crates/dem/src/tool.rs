@@ -497,19 +497,20 @@ impl Tool {
     }
 
     /// Evaluate this tool's contacts with its candidates. The forces on the
-    /// particles are added (in candidate order) to `applied_force_n` /
-    /// `applied_torque_nm`; the loads on the tool are summed in the same order.
+    /// particles are added (in candidate order) to `applied_force_n`,
+    /// `applied_torque_nm` and (EDEM rolling magnitudes) `applied_rolling_nm`,
+    /// which the gather adds to the particles; the loads on the tool are summed
+    /// in the same order.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn contact_pass(
         &mut self,
         particles: &ParticleStore,
-        spin_rad_per_s: &[f64],
-        spin_stop_nm_s: &[f64],
         materials: &MaterialTable,
         models: &ContactModels,
         dt_s: f64,
         applied_force_n: &mut [DVec3],
         applied_torque_nm: &mut [DVec3],
+        applied_rolling_nm: &mut [f64],
     ) {
         let collider = self.collider.clone().expect("collider built");
         let mut slots = std::mem::take(&mut self.slots);
@@ -556,15 +557,11 @@ impl Tool {
                             lever_j_m: 0.0,
                             rolling_lever_i_m: rl,
                             rolling_lever_j_m: 0.0,
-                            spin_stop_i_nm_s: spin_stop_nm_s[i],
-                            spin_stop_j_nm_s: 0.0,
                             relative_velocity_m_per_s: p.velocity_m_per_s[i]
                                 + p.angular_velocity_rad_per_s[i].cross(-ri * n)
                                 - me.velocity_at(point),
                             omega_i_rad_per_s: p.angular_velocity_rad_per_s[i],
                             omega_j_rad_per_s: DVec3::ZERO,
-                            spin_i_rad_per_s: spin_rad_per_s[i],
-                            spin_j_rad_per_s: 0.0,
                             rolling_inertia_kg_m2: if epsd {
                                 1.0 / p.inv_inertia_per_kg_m2[i] + p.mass_kg[i] * rl * rl
                             } else {
@@ -606,6 +603,7 @@ impl Tool {
                 let f = c.forces.force_i_n;
                 applied_force_n[i] += f;
                 applied_torque_nm[i] += c.forces.torque_i_nm;
+                applied_rolling_nm[i] += c.forces.rolling_i_nm;
                 let on_tool = -f;
                 let torque = (c.point_m - reference).cross(on_tool);
                 load.force_n += on_tool;
@@ -698,37 +696,24 @@ impl Simulation {
         for t in &mut self.tools {
             t.contact_pass(
                 &self.particles,
-                &self.spin_rad_per_s,
-                &self.spin_stop_nm_s,
                 &self.materials,
                 &models,
                 self.dt_s,
                 &mut self.tool_force_n,
                 &mut self.tool_torque_nm,
+                &mut self.tool_rolling_nm,
             );
         }
     }
 
-    /// Add the tool forces to the particles' step forces (after the gather) and,
-    /// with `kick`, their share of the second half-step; clears the buffers.
-    pub(crate) fn apply_tool_forces(&mut self, kick: bool) {
-        let half = if kick { 0.5 * self.dt_s } else { 0.0 };
-        let p = &mut self.particles;
+    /// Zero the per-particle tool buffers after the gather has added them.
+    pub(crate) fn clear_tool_buffers(&mut self) {
         for t in &self.tools {
             for &k in &t.candidates {
                 let k = k as usize;
-                let (f, tq) = (self.tool_force_n[k], self.tool_torque_nm[k]);
-                if f == DVec3::ZERO && tq == DVec3::ZERO {
-                    continue;
-                }
-                p.force_n[k] += f;
-                p.torque_nm[k] += tq;
-                if p.clump[k] == crate::clump::NO_CLUMP {
-                    p.velocity_m_per_s[k] += f * (half * p.inv_mass_per_kg[k]);
-                    p.angular_velocity_rad_per_s[k] += tq * (half * p.inv_inertia_per_kg_m2[k]);
-                }
                 self.tool_force_n[k] = DVec3::ZERO;
                 self.tool_torque_nm[k] = DVec3::ZERO;
+                self.tool_rolling_nm[k] = 0.0;
             }
         }
     }

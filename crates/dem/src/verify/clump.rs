@@ -373,7 +373,8 @@ pub fn clump_drop() -> Vec<Check> {
     let mass = 2500.0 * tpl.volume_m3;
     let (_, _, tc) = super::impact::hertz_impact(table.pair(0, 1).effective_modulus_pa, r, mass, v);
     let dt = tc / 1000.0;
-    let gap = 3.0 * v * dt;
+    // first touch inside a step (see verify::mesh::mesh_plane_bounce)
+    let gap = 3.37 * v * dt;
     let com_z = 3e-3 + r + gap;
     let steps = ((gap / v + 1.5 * tc) / dt).ceil() as u64;
     let bounding = tpl.bounding_radius_m;

@@ -171,7 +171,11 @@ pub fn mesh_plane_bounce() -> Vec<Check> {
     let m = sphere_mass(2500.0, r);
     let (_, _, tc) = super::impact::hertz_impact(pp.effective_modulus_pa, r, m, v);
     let dt = tc / 1000.0;
-    let gap = 3.0 * v * dt;
+    // first touch inside a step, not at a step boundary: with gap = 3 v dt the
+    // overlap after three steps is ±1e-18 m by rounding, and the Hertz dashpot
+    // (∝ δ^{1/4} δ̇) turns that into a force of 2e-4 of the peak in one run and
+    // none in the other (seen with the tilted pose)
+    let gap = 3.37 * v * dt;
     let steps = ((gap / v + 1.5 * tc) / dt).ceil() as u64;
     let cfg = config(Some(dt), DVec3::ZERO, 0.1 * r);
     // plate [−0.05, 0.05]², cell 25 mm: vertex (0, 0) and (0.025, 0); the last

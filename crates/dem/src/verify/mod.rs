@@ -9,6 +9,7 @@ mod impact;
 mod jkr;
 mod mesh;
 mod motion;
+mod rolling;
 
 use serde::Serialize;
 
@@ -154,6 +155,14 @@ pub const GROUPS: &[Group] = &[
     Group {
         name: "statics_pile",
         run: bulk::statics_pile,
+    },
+    Group {
+        name: "rolling_friction_incline",
+        run: rolling::rolling_friction_incline,
+    },
+    Group {
+        name: "statics_pile_rolling",
+        run: bulk::statics_pile_rolling,
     },
     Group {
         name: "determinism_threads",

@@ -67,6 +67,18 @@ pub struct BladeArgs {
     json: bool,
 }
 
+/// User + system CPU time of this process (all threads) so far, s: fields 14 and
+/// 15 of /proc/self/stat in USER_HZ ticks (100 per second on Linux). On a shared
+/// machine it tells contention from slowness.
+fn process_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // the command name (field 2) may hold spaces; fields after its ')' are plain
+    let rest = &stat[stat.rfind(')')? + 1..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 /// `format!("{x:.6}")` read back: what `run.sh` does to the bed top and the blade origin.
 fn round6(x: f64) -> f64 {
     format!("{x:.6}").parse().expect("a formatted f64 parses")
@@ -332,6 +344,7 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
     let mut inside_max = 0usize;
     let mut output_s = 0.0;
     let start_step = sim.step;
+    let cpu0 = process_cpu_s();
     let t_loop = Instant::now();
     dem::with_threads(a.threads, || -> anyhow::Result<()> {
         for k in 1..=a.steps {
@@ -364,6 +377,7 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         Ok(())
     })??;
     let wall_s = t_loop.elapsed().as_secs_f64();
+    let cpu_s = cpu0.zip(process_cpu_s()).map(|(a, b)| b - a);
     for w in &sim.warnings {
         eprintln!("warning: {w}");
     }
@@ -422,6 +436,7 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         "wall_s": wall_s,
         "setup_s": setup_s,
         "particle_steps_per_s": ps,
+        "loop_cpu_s": cpu_s,
         "mean_fx_window_n": win.map(|w| w.0[0]),
         "mean_fy_window_n": win.map(|w| w.0[1]),
         "mean_fz_window_n": win.map(|w| w.0[2]),
