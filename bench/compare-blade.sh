@@ -36,6 +36,9 @@ echo "work dir: $WORK" >&2
 BIN="${CARGO_TARGET_DIR:-$ROOT/target}/release/soilbin"
 SB_STEPS=()
 [ -n "${STEPS:-}" ] && SB_STEPS=(--steps "$STEPS")
+# fail before the first LIGGGHTS run if soilbin cannot set the case up
+"$BIN" bench blade --steps 0 --data "$PEERS/data/bed.data" --stl "$PEERS/data/blade.stl" --json > /dev/null \
+  || { echo "soilbin cannot set up the blade case (see the error above)" >&2; exit 1; }
 uptime >&2
 
 for k in $(seq 1 "$PAIRS"); do

@@ -56,7 +56,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Interaction {
             restitution: 0.4,
             friction: 0.5,
-            rolling_friction: 0.0,
+            rolling_friction: 0.1,
             surface_energy_j_per_m2: 0.0,
         },
     );

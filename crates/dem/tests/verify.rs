@@ -135,3 +135,13 @@ fn clump_drop() {
 fn determinism_clumps_tools() {
     dem::verify::assert_group("determinism_clumps_tools");
 }
+
+#[test]
+fn mesh_rolling_friction() {
+    dem::verify::assert_group("mesh_rolling_friction");
+}
+
+#[test]
+fn clump_mesh_vs_wall() {
+    dem::verify::assert_group("clump_mesh_vs_wall");
+}

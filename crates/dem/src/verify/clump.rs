@@ -542,3 +542,133 @@ pub fn determinism_clumps_tools() -> Vec<Check> {
         ),
     ]
 }
+
+/// Every contact law with a clump on a mesh: an asymmetric three-sphere clump
+/// thrown (v = (0.3, 0.1, −0.5) m/s, ω = (5, −3, 8) rad/s, gravity, e = 0.5,
+/// μ = 0.5, μ_r = 0.05) onto a 40 × 40-cell plate and onto the plane; it
+/// bounces, slides and rolls on several members for 0.1 s. Forces on the
+/// surface each step and the body's final state must agree.
+pub fn clump_mesh_vs_wall() -> Vec<Check> {
+    let spheres = [
+        (DVec3::ZERO, 5e-3),
+        (DVec3::new(6e-3, 0.0, 0.0), 4e-3),
+        (DVec3::new(1e-3, 5e-3, 2e-3), 3.5e-3),
+    ];
+    let tpl = ClumpTemplate::new(&spheres).expect("valid template");
+    let inter = Interaction {
+        restitution: 0.5,
+        friction: 0.5,
+        rolling_friction: 0.05,
+        surface_energy_j_per_m2: 0.0,
+    };
+    let table = MaterialTable::new(
+        vec![
+            Material::new("soil_like", 2500.0, 1e8, 0.3),
+            Material::new("steel", 7850.0, 2e11, 0.3),
+        ],
+        inter,
+    );
+    let q = DQuat::from_euler(glam::EulerRot::ZYX, 0.7, 0.4, -1.1);
+    let clump = ClumpSpec {
+        velocity_m_per_s: DVec3::new(0.3, 0.1, -0.5),
+        angular_velocity_rad_per_s: DVec3::new(5.0, -3.0, 8.0),
+        ..ClumpSpec::at(
+            0,
+            DVec3::new(0.0031, -0.0017, tpl.bounding_radius_m + 1e-3),
+            q,
+            0,
+        )
+    };
+    let plate = TriangleMesh::rectangular_plate(
+        DVec3::new(-0.05, -0.05, 0.0),
+        DVec3::new(0.1, 0.0, 0.0),
+        DVec3::new(0.0, 0.1, 0.0),
+        40,
+        40,
+    )
+    .expect("valid plate");
+    let build = |walls: Vec<Wall>, tools: Vec<ToolSpec>| {
+        Simulation::from_scene(
+            SimConfig {
+                skin_m: 5e-4,
+                ..SimConfig::default()
+            },
+            table.clone(),
+            Scene {
+                clump_templates: vec![tpl.clone()],
+                clumps: vec![clump],
+                walls,
+                tools,
+                ..Scene::default()
+            },
+        )
+        .expect("valid clump throw")
+    };
+    let mut wall = build(vec![Wall::plane("floor", DVec3::ZERO, DVec3::Z, 1)], vec![]);
+    let mut mesh = build(
+        vec![],
+        vec![ToolSpec {
+            name: "plate".into(),
+            mesh: plate,
+            material: 1,
+            pose: Pose::at(DVec3::ZERO),
+            reference_point_local_m: DVec3::ZERO,
+            segments: vec![],
+        }],
+    );
+    let steps = (0.1 / wall.dt_s).ceil() as u64;
+    let (mut diff, mut peak) = (0.0f64, 0.0f64);
+    let mut contacts = 0u32;
+    for _ in 0..steps {
+        wall.step_once().expect("stable clump on wall");
+        mesh.step_once().expect("stable clump on mesh");
+        let (fw, fm) = (wall.wall_force_n[0], mesh.tools[0].load.force_n);
+        diff = diff.max((fw - fm).length());
+        peak = peak.max(fw.length());
+        contacts = contacts.max(mesh.tools[0].load.contacts);
+    }
+    let (a, b) = (&wall.clumps, &mesh.clumps);
+    let l0 = a.angular_momentum_nms[0].length().max(1e-300);
+    vec![
+        Check::abs(
+            "clump_mesh_vs_wall_force_history",
+            "max_k |F_mesh − F_wall| / max_k |F_wall| (vector force on the surface), 0.1 s",
+            "1",
+            0.0,
+            diff / peak,
+            1e-6,
+        ),
+        Check::abs(
+            "clump_mesh_vs_wall_position",
+            "|X_mesh − X_wall| / bounding radius at 0.1 s",
+            "1",
+            0.0,
+            (a.position_m[0] - b.position_m[0]).length() / tpl.bounding_radius_m,
+            1e-6,
+        ),
+        Check::abs(
+            "clump_mesh_vs_wall_orientation",
+            "angle between the orientations at 0.1 s",
+            "rad",
+            0.0,
+            a.orientation[0].angle_between(b.orientation[0]),
+            1e-6,
+        ),
+        Check::abs(
+            "clump_mesh_vs_wall_angular_momentum",
+            "|L_mesh − L_wall| / |L_wall| at 0.1 s",
+            "1",
+            0.0,
+            (a.angular_momentum_nms[0] - b.angular_momentum_nms[0]).length() / l0,
+            1e-6,
+        ),
+        Check::abs(
+            "clump_mesh_vs_wall_member_contacts",
+            "1 if at some step two or three members touched the plate at once (and never more than the 3 members)",
+            "1",
+            1.0,
+            ((2..=3).contains(&contacts)) as u8 as f64,
+            0.0,
+        ),
+    ]
+}

@@ -185,6 +185,10 @@ pub const GROUPS: &[Group] = &[
         run: mesh::mesh_moving_plate,
     },
     Group {
+        name: "mesh_rolling_friction",
+        run: mesh::mesh_rolling_friction,
+    },
+    Group {
         name: "momentum_tools",
         run: mesh::momentum_tools,
     },
@@ -203,6 +207,10 @@ pub const GROUPS: &[Group] = &[
     Group {
         name: "clump_drop",
         run: clump::clump_drop,
+    },
+    Group {
+        name: "clump_mesh_vs_wall",
+        run: clump::clump_mesh_vs_wall,
     },
     Group {
         name: "determinism_clumps_tools",

@@ -182,7 +182,8 @@ fn blade_mesh(stl: Option<&Path>) -> anyhow::Result<(geometry::TriangleMesh, Str
         .or(default.filter(|p| p.is_file()));
     let (mesh, source) = match path {
         Some(p) => (
-            geometry::read_stl(&p).with_context(|| format!("stl: {}", p.display()))?,
+            // the mesh error already names the file and its cause: one line
+            geometry::read_stl(&p).map_err(|e| anyhow::anyhow!("stl: {e}"))?,
             p.display().to_string(),
         ),
         None => (
@@ -541,7 +542,10 @@ mod tests {
     #[test]
     fn peers_bed_loses_the_185_spheres_liggghts_deletes() {
         // the shipped bed; LIGGGHTS logs "Deleted 185 atoms, new total = 24610"
-        let Some(dir) = peers_dir() else {
+        // tests run in crates/cli: the peers sit beside the repository
+        let beside = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/peers");
+        let Some(dir) = peers_dir().or(Some(beside).filter(|d| d.join("data/bed.data").is_file()))
+        else {
             eprintln!("shared/peers not found: skipped");
             return;
         };
