@@ -209,9 +209,11 @@ impl Simulation {
         let (spheres, clumps, members) =
             clump_members(&free_spheres, &clump_templates, &clump_specs, &materials)?;
         let particle_materials: Vec<usize> = spheres.iter().map(|s| s.material).collect();
+        // walls and tools may be rigid (E = ∞); particles may not
         let rigid_ok: Vec<usize> = wall_materials
             .iter()
             .copied()
+            .chain(tool_specs.iter().map(|t| t.material))
             .filter(|m| !particle_materials.contains(m))
             .collect();
         materials.validate(&rigid_ok)?;
@@ -706,7 +708,11 @@ impl Simulation {
         let vmax2 = self.config.max_speed_m_per_s * self.config.max_speed_m_per_s;
         let bad = AtomicBool::new(false);
         let tools = !self.tools.is_empty();
-        let (tf, tt, tr) = (&self.tool_force_n, &self.tool_torque_nm, &self.tool_rolling_nm);
+        let (tf, tt, tr) = (
+            &self.tool_force_n,
+            &self.tool_torque_nm,
+            &self.tool_rolling_nm,
+        );
         p.force_n
             .par_iter_mut()
             .zip(p.torque_nm.par_iter_mut())

@@ -175,6 +175,25 @@ mod tools_and_checkpoints {
     }
 
     #[test]
+    fn a_rigid_tool_is_accepted_a_rigid_particle_is_not() {
+        let rigid = MaterialTable::new(
+            vec![
+                Material::new("soil", 2500.0, 1e7, 0.3),
+                Material::rigid("steel", 0.3),
+            ],
+            Interaction::default(),
+        );
+        Simulation::from_scene(SimConfig::default(), rigid.clone(), scene(vec![])).unwrap();
+        let mut s = scene(vec![]);
+        s.spheres[0].material = 1;
+        let e = Simulation::from_scene(SimConfig::default(), rigid, s)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("steel"), "{e}");
+    }
+
+    #[test]
     fn a_tool_with_a_bad_material_is_refused() {
         let mut s = scene(vec![]);
         s.tools[0].material = 7;

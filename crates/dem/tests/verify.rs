@@ -145,3 +145,8 @@ fn mesh_rolling_friction() {
 fn clump_mesh_vs_wall() {
     dem::verify::assert_group("clump_mesh_vs_wall");
 }
+
+#[test]
+fn mesh_part_loads() {
+    dem::verify::assert_group("mesh_part_loads");
+}

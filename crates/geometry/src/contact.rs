@@ -476,6 +476,20 @@ mod tests {
     }
 
     #[test]
+    fn a_seam_between_coplanar_parts_is_one_contact() {
+        let a = TriangleMesh::rectangular_plate(DVec3::ZERO, DVec3::X, DVec3::Y, 2, 2).unwrap();
+        let b = TriangleMesh::rectangular_plate(DVec3::X, DVec3::X, DVec3::Y, 2, 2).unwrap();
+        let col = MeshCollider::new(TriangleMesh::merge_parts(&[("a", &a), ("b", &b)]).unwrap());
+        // on the seam's edge interior and on a seam vertex
+        for centre in [DVec3::new(1.0, 0.25, 0.09), DVec3::new(1.0, 0.5, 0.09)] {
+            let k = contacts(&col, centre, 0.1, 0.0);
+            assert_eq!(k.len(), 1, "{centre}: {k:?}");
+            assert!((k[0].overlap_m - 0.01).abs() < 1e-15);
+            assert!((k[0].normal - DVec3::Z).length() < 1e-15);
+        }
+    }
+
+    #[test]
     fn inside_concave_corner_touches_both_faces() {
         // Floor z = 0 and wall x = 0 (two plates, one part): a concave 90° edge.
         let floor = TriangleMesh::rectangular_plate(DVec3::ZERO, DVec3::X, DVec3::Y, 2, 2).unwrap();

@@ -422,16 +422,29 @@ impl TriangleMesh {
     }
 
     /// Concatenates meshes as named parts of one mesh (part `i` is `parts[i]`,
-    /// all of whose own parts are folded into it).
+    /// all of whose own parts are folded into it). Vertices at exactly the same
+    /// position in different parts are joined, so a seam between parts is a
+    /// shared edge like any other: a sphere on it gets one contact, not one
+    /// per part (the contact's part is its owner triangle's).
     pub fn merge_parts(parts: &[(&str, &TriangleMesh)]) -> Result<Self, MeshError> {
-        let mut vertices = Vec::new();
+        let mut vertices: Vec<DVec3> = Vec::new();
         let mut triangles = Vec::new();
         let mut part_of = Vec::new();
         let mut names = Vec::new();
+        let mut index_of = std::collections::HashMap::new();
+        let mut remap = Vec::new();
         for (p, (name, mesh)) in parts.iter().enumerate() {
-            let base = vertices.len() as u32;
-            vertices.extend_from_slice(&mesh.vertices);
-            triangles.extend(mesh.triangles.iter().map(|t| t.map(|i| i + base)));
+            remap.clear();
+            for v in &mesh.vertices {
+                // exact position (+0.0 and −0.0 are the same point)
+                let key = (*v + DVec3::ZERO).to_array().map(f64::to_bits);
+                let k = *index_of.entry(key).or_insert_with(|| {
+                    vertices.push(*v);
+                    vertices.len() as u32 - 1
+                });
+                remap.push(k);
+            }
+            triangles.extend(mesh.triangles.iter().map(|t| t.map(|i| remap[i as usize])));
             part_of.extend(std::iter::repeat_n(p as u16, mesh.triangles.len()));
             names.push(name.to_string());
         }
@@ -880,5 +893,34 @@ mod tests {
         let m2 = TriangleMesh::merge_parts(&[("a", &m), ("b", &w)]).unwrap();
         assert_eq!(m2.part_names(), &["a".to_string(), "b".to_string()]);
         assert_eq!(m2.part_ids(), &[0, 0, 1, 1]);
+        // w is m turned up and lifted by 1: no common vertex, nothing joined
+        assert_eq!(m2.vertices().len(), 8);
+    }
+
+    #[test]
+    fn merged_parts_share_their_seam() {
+        let a = TriangleMesh::rectangular_plate(DVec3::ZERO, DVec3::X, DVec3::Y, 2, 2).unwrap();
+        let b = TriangleMesh::rectangular_plate(DVec3::X, DVec3::X, DVec3::Y, 2, 2).unwrap();
+        let m = TriangleMesh::merge_parts(&[("a", &a), ("b", &b)]).unwrap();
+        // 9 + 9 vertices, the 3 on the seam x = 1 joined
+        assert_eq!(m.vertices().len(), 15);
+        let interior = |m: &TriangleMesh| {
+            (0..m.edge_count() as u32)
+                .filter(|&e| m.edge_triangles(e).len() == 2)
+                .count()
+        };
+        let single =
+            TriangleMesh::rectangular_plate(DVec3::ZERO, DVec3::X * 2.0, DVec3::Y, 4, 2).unwrap();
+        assert_eq!(
+            interior(&m),
+            interior(&single),
+            "the seam edges are interior edges"
+        );
+        assert!(
+            m.warnings().is_empty()
+                || m.warnings()
+                    .iter()
+                    .all(|w| !w.to_string().contains("non-manifold"))
+        );
     }
 }

@@ -3,7 +3,8 @@
 //! a symmetric one precesses at Euler's rates; clump inertia against an
 //! independent column integration; a two-sphere clump dropped axis-vertical on
 //! a wall and on a mesh plate rebounds with the input restitution and does not
-//! spin; checkpoint/restart and thread-count determinism of a scene with
+//! spin; a thrown clump (friction, rolling friction, several members touching)
+//! moves the same on a mesh plate as on the plane; checkpoint/restart and thread-count determinism of a scene with
 //! clumps and a tool moving mid-schedule.
 
 use glam::{DMat3, DQuat, DVec3};
@@ -457,7 +458,8 @@ fn differing_bytes(a: &[u8], b: &[u8]) -> f64 {
 /// checkpoint at step 250 (the tool is in its second segment, in contact),
 /// resume to 400, against 400 straight; and 1 vs 2 threads.
 pub fn determinism_clumps_tools() -> Vec<Check> {
-    let build = || super::mesh::ploughing_scene(super::mesh::descend_then_advance(), 0.007);
+    let build =
+        || super::mesh::ploughing_scene(super::mesh::descend_then_advance(), 0.007, DVec3::ZERO);
     let (total, at) = (400u64, 250u64);
     let straight = crate::with_threads(Some(1), || {
         let mut s = build();
@@ -546,7 +548,7 @@ pub fn determinism_clumps_tools() -> Vec<Check> {
 /// Every contact law with a clump on a mesh: an asymmetric three-sphere clump
 /// thrown (v = (0.3, 0.1, −0.5) m/s, ω = (5, −3, 8) rad/s, gravity, e = 0.5,
 /// μ = 0.5, μ_r = 0.05) onto a 40 × 40-cell plate and onto the plane; it
-/// bounces, slides and rolls on several members for 0.1 s. Forces on the
+/// bounces, slides and rolls on several members for 0.3 s. Forces on the
 /// surface each step and the body's final state must agree.
 pub fn clump_mesh_vs_wall() -> Vec<Check> {
     let spheres = [
@@ -616,7 +618,7 @@ pub fn clump_mesh_vs_wall() -> Vec<Check> {
             segments: vec![],
         }],
     );
-    let steps = (0.1 / wall.dt_s).ceil() as u64;
+    let steps = (0.3 / wall.dt_s).ceil() as u64;
     let (mut diff, mut peak) = (0.0f64, 0.0f64);
     let mut contacts = 0u32;
     for _ in 0..steps {
@@ -632,7 +634,7 @@ pub fn clump_mesh_vs_wall() -> Vec<Check> {
     vec![
         Check::abs(
             "clump_mesh_vs_wall_force_history",
-            "max_k |F_mesh − F_wall| / max_k |F_wall| (vector force on the surface), 0.1 s",
+            "max_k |F_mesh − F_wall| / max_k |F_wall| (vector force on the surface), 0.3 s",
             "1",
             0.0,
             diff / peak,
@@ -640,7 +642,7 @@ pub fn clump_mesh_vs_wall() -> Vec<Check> {
         ),
         Check::abs(
             "clump_mesh_vs_wall_position",
-            "|X_mesh − X_wall| / bounding radius at 0.1 s",
+            "|X_mesh − X_wall| / bounding radius at 0.3 s",
             "1",
             0.0,
             (a.position_m[0] - b.position_m[0]).length() / tpl.bounding_radius_m,
@@ -648,15 +650,18 @@ pub fn clump_mesh_vs_wall() -> Vec<Check> {
         ),
         Check::abs(
             "clump_mesh_vs_wall_orientation",
-            "angle between the orientations at 0.1 s",
-            "rad",
+            "max over the body axes e of |q_mesh e − q_wall e| at 0.3 s",
+            "1",
             0.0,
-            a.orientation[0].angle_between(b.orientation[0]),
+            [DVec3::X, DVec3::Y, DVec3::Z]
+                .iter()
+                .map(|&e| (a.orientation[0] * e - b.orientation[0] * e).length())
+                .fold(0.0, f64::max),
             1e-6,
         ),
         Check::abs(
             "clump_mesh_vs_wall_angular_momentum",
-            "|L_mesh − L_wall| / |L_wall| at 0.1 s",
+            "|L_mesh − L_wall| / |L_wall| at 0.3 s",
             "1",
             0.0,
             (a.angular_momentum_nms[0] - b.angular_momentum_nms[0]).length() / l0,
@@ -664,7 +669,7 @@ pub fn clump_mesh_vs_wall() -> Vec<Check> {
         ),
         Check::abs(
             "clump_mesh_vs_wall_member_contacts",
-            "1 if at some step two or three members touched the plate at once (and never more than the 3 members)",
+            &format!("1 if at some step two or three members touched the plate at once and never more than the 3 members (most here: {contacts})"),
             "1",
             1.0,
             ((2..=3).contains(&contacts)) as u8 as f64,

@@ -4,8 +4,10 @@
 //! shared edges and vertices of a coplanar mesh (no double contact, force and
 //! tangential history identical to the plane), a sphere accelerated by
 //! friction on a translating plate (slip acceleration μg, stick time
-//! 2V/(7μg), rolling speed 2V/7), and the momentum balance of a bed of
-//! spheres and clumps ploughed by a moving tool.
+//! 2V/(7μg), rolling speed 2V/7; same forces as a plane "belt" wall), EDEM's
+//! rolling torque through a mesh, loads per named part and torque about the
+//! reference point, and the momentum balance of a bed of spheres and clumps
+//! ploughed (or stirred) by a moving tool.
 //!
 //! The mesh-vs-plane comparisons run the two scenes step by step and compare
 //! the force ON the surface each step (`wall_force_n[0]` for the plane,
@@ -561,7 +563,11 @@ pub fn mesh_moving_plate() -> Vec<Check> {
 /// above it, and a box tool (0.02 × 0.08 × 0.06 m) moving with `segments`
 /// from its start at x = 0.0155..0.0355 (no particle starts within 2 mm of it). Soil-like
 /// particles (E = 1e7 Pa), steel walls and tool, e = 0.5, μ = 0.5.
-pub(crate) fn ploughing_scene(segments: Vec<MotionSegment>, tool_z_m: f64) -> Simulation {
+pub(crate) fn ploughing_scene(
+    segments: Vec<MotionSegment>,
+    tool_z_m: f64,
+    reference_point_local_m: DVec3,
+) -> Simulation {
     let mut rng = rand_pcg::Pcg64::seed_from_u64(SEED);
     let r = 0.005;
     let inter = Interaction {
@@ -646,7 +652,7 @@ pub(crate) fn ploughing_scene(segments: Vec<MotionSegment>, tool_z_m: f64) -> Si
         mesh: TriangleMesh::axis_aligned_box(DVec3::ZERO, tool_size).expect("valid box"),
         material: 1,
         pose: Pose::at(tool_lo),
-        reference_point_local_m: DVec3::ZERO,
+        reference_point_local_m,
         segments,
     };
     let cfg = SimConfig {
@@ -667,29 +673,43 @@ pub(crate) fn ploughing_scene(segments: Vec<MotionSegment>, tool_z_m: f64) -> Si
     .expect("valid ploughing scene")
 }
 
-/// External force on all bodies this step: gravity + walls on the particles −
-/// (particles on the tools), N. `wall_force_n` and the tool loads are the
-/// forces of the particles ON the wall / tool.
-fn external_force_n(sim: &Simulation) -> DVec3 {
-    let mut f = sim.total_mass_kg() * sim.config.gravity_m_per_s2;
-    for w in &sim.wall_force_n {
-        f -= *w;
-    }
-    for t in &sim.tools {
-        f -= t.load.force_n;
-    }
-    f
-}
-
 /// Momentum balance with a tool ploughing a bed of spheres and clumps:
 /// velocity Verlet gives p_{n+1} = p_n + dt/2 (F_n + F_{n+1}) exactly (up to
 /// rounding) for the external force F = M g + Σ walls − Σ tools, so over any
 /// interval Δp = trapezoidal impulse. Error scale: |J_gravity| + |J_walls| + |J_tools|.
+/// Two motions: ploughing (translation at 0.5 m/s) and turning in place about
+/// the tool's centre at 3 rad/s about z (rows `momentum_tools_rotating_*`; it
+/// sweeps 0.3 rad, as far as it can without running into the x_min wall, and
+/// touches no clump).
 pub fn momentum_tools() -> Vec<Check> {
-    let mut sim = ploughing_scene(
-        vec![MotionSegment::translate_until(DVec3::X * 0.5, Axis::X, 0.2)],
-        0.004,
+    let centre = DVec3::new(0.01, 0.04, 0.03);
+    let mut rows = momentum_rows(
+        "momentum_tools",
+        ploughing_scene(
+            vec![MotionSegment::translate_until(DVec3::X * 0.5, Axis::X, 0.2)],
+            0.004,
+            DVec3::ZERO,
+        ),
+        true,
     );
+    rows.extend(momentum_rows(
+        "momentum_tools_rotating",
+        ploughing_scene(
+            vec![MotionSegment {
+                linear_velocity_m_per_s: DVec3::ZERO,
+                angular_velocity_rad_per_s: DVec3::Z * 3.0,
+                end: crate::tool::SegmentEnd::Duration { seconds: 1.0 },
+            }],
+            0.004,
+            centre,
+        ),
+        false,
+    ));
+    rows
+}
+
+/// Balance rows of one run of 1200 steps (0.1 s) of a ploughing scene.
+fn momentum_rows(prefix: &str, mut sim: Simulation, need_clump: bool) -> Vec<Check> {
     let dt = sim.dt_s;
     let steps = 1200usize;
     let mut p = vec![sim.momentum_kg_m_per_s()];
@@ -703,12 +723,11 @@ pub fn momentum_tools() -> Vec<Check> {
     for _ in 0..steps {
         sim.step_once().expect("stable ploughing");
         p.push(sim.momentum_kg_m_per_s());
-        let f = external_force_n(&sim);
-        let g = sim.total_mass_kg() * sim.config.gravity_m_per_s2;
-        let w = -sim.wall_force_n.iter().copied().sum::<DVec3>();
-        let t = -sim.tools[0].load.force_n;
-        debug_assert!((g + w + t - f).length() <= 1e-9 * (g.length() + w.length() + t.length()));
-        parts.push((g, w, t));
+        parts.push((
+            sim.total_mass_kg() * sim.config.gravity_m_per_s2,
+            -sim.wall_force_n.iter().copied().sum::<DVec3>(),
+            -sim.tools[0].load.force_n,
+        ));
         tool_contact_steps += (sim.tools[0].load.contacts > 0) as usize;
         // a clump member touching the tool: its candidate entry is a member sphere in contact
         if !clump_tool_contact {
@@ -730,7 +749,7 @@ pub fn momentum_tools() -> Vec<Check> {
         let dp = p[b] - p[a];
         let scale = jg.length() + jw.length() + jt.length();
         rows.push(Check::abs(
-            &format!("momentum_tools_{label}"),
+            &format!("{prefix}_{label}"),
             &format!(
                 "|Δp − (J_gravity + J_walls − J_tools)| / (|J_g|+|J_w|+|J_t|), steps {a}..{b}"
             ),
@@ -741,23 +760,27 @@ pub fn momentum_tools() -> Vec<Check> {
         ));
         if label == "window" {
             rows.push(Check::abs(
-                "momentum_tools_tool_impulse_significant",
-                "1 if |J_tools| > 1 % of the error scale in the window (the tool really loads the bed)",
+                &format!("{prefix}_tool_impulse_significant"),
+                &format!(
+                    "1 if |J_tools| > 1e-6 of the error scale in the window, 1000 × the tolerance, so a lost tool impulse fails the balance (here {:.2e})",
+                    jt.length() / scale
+                ),
                 "1",
                 1.0,
-                (jt.length() > 0.01 * scale) as u8 as f64,
+                (jt.length() > 1e-6 * scale) as u8 as f64,
                 0.0,
             ));
         }
     }
     rows.push(Check::abs(
-        "momentum_tools_contacts_present",
+        &format!("{prefix}_contacts_present"),
         &format!(
-            "1 if the tool touched particles in ≥ 10 % of the steps (here {tool_contact_steps} of {steps}) and a clump member among them (here {clump_tool_contact})"
+            "1 if the tool touched particles in ≥ 10 % of the steps (here {tool_contact_steps} of {steps}){} (here {clump_tool_contact})",
+            if need_clump { " and a clump member among them" } else { "; clump members touched" }
         ),
         "1",
         1.0,
-        (tool_contact_steps * 10 >= steps && clump_tool_contact) as u8 as f64,
+        (tool_contact_steps * 10 >= steps && (clump_tool_contact || !need_clump)) as u8 as f64,
         0.0,
     ));
     rows
@@ -869,6 +892,106 @@ pub fn mesh_rolling_friction() -> Vec<Check> {
             "1",
             1.0,
             cmp.max_contacts as f64,
+            0.0,
+        ),
+    ]
+}
+
+/// Loads per tool part and torque about the reference point: a plate made of
+/// two named parts (left x < 0, right x > 0, 4 × 8 cells each) with the
+/// reference point at (0.01, 0.02, 0.03); one sphere rests at its Hertz
+/// equilibrium on each part (radii 10 and 7 mm). Each part must carry the
+/// weight of its own sphere, the parts must sum to the tool load, and the
+/// torque must be Σ (contact point − reference) × (−m g ẑ) (gravity −z, 200 steps).
+pub fn mesh_part_loads() -> Vec<Check> {
+    let (e, mu, g) = (0.5, 0.5, 9.81);
+    let table = sphere_and_steel(e, mu);
+    let pp = *table.pair(0, 1);
+    let half = |x0: f64| {
+        TriangleMesh::rectangular_plate(
+            DVec3::new(x0, -0.05, 0.0),
+            DVec3::new(0.05, 0.0, 0.0),
+            DVec3::new(0.0, 0.1, 0.0),
+            4,
+            8,
+        )
+        .expect("valid half plate")
+    };
+    let (left, right) = (half(-0.05), half(0.0));
+    let mesh = TriangleMesh::merge_parts(&[("left", &left), ("right", &right)])
+        .expect("valid two-part plate");
+    let reference = DVec3::new(0.01, 0.02, 0.03);
+    let spheres: Vec<SphereSpec> = [(-0.0213, 0.0117, 0.010), (0.0171, -0.0282, 0.007)]
+        .iter()
+        .map(|&(x, y, r)| {
+            let w = sphere_mass(2500.0, r) * g;
+            let d = equilibrium_overlap(pp.effective_modulus_pa, r, w);
+            SphereSpec::at(DVec3::new(x, y, r - d), r, 0)
+        })
+        .collect();
+    let mut sim = Simulation::from_scene(
+        config(None, -DVec3::Z * g, 5e-4),
+        table,
+        Scene {
+            spheres: spheres.clone(),
+            tools: vec![ToolSpec {
+                reference_point_local_m: reference,
+                ..plate_tool(mesh, vec![])
+            }],
+            ..Scene::default()
+        },
+    )
+    .expect("valid part-load scene");
+    sim.run(200).expect("stable resting spheres");
+    let t = &sim.tools[0];
+    let weight = |k: usize| sphere_mass(2500.0, spheres[k].radius_m) * g;
+    let mut expected_torque = DVec3::ZERO;
+    for k in 0..spheres.len() {
+        let x = sim.particles.position_m[sim.index_of(k as u32)];
+        expected_torque += (DVec3::new(x.x, x.y, 0.0) - reference).cross(-DVec3::Z * weight(k));
+    }
+    let sum: DVec3 = t.part_loads.iter().map(|l| l.force_n).sum();
+    let sum_torque: DVec3 = t.part_loads.iter().map(|l| l.torque_nm).sum();
+    vec![
+        Check::rel(
+            "mesh_part_loads_left",
+            "downward force on part 'left' = weight of the sphere resting on it",
+            "N",
+            weight(0),
+            -t.part_loads[0].force_n.z,
+            1e-6,
+        ),
+        Check::rel(
+            "mesh_part_loads_right",
+            "downward force on part 'right' = weight of the sphere resting on it",
+            "N",
+            weight(1),
+            -t.part_loads[1].force_n.z,
+            1e-6,
+        ),
+        Check::abs(
+            "mesh_part_loads_sum",
+            "|Σ part forces − tool force| + |Σ part torques − tool torque| (relative to the tool's)",
+            "1",
+            0.0,
+            (sum - t.load.force_n).length() / t.load.force_n.length()
+                + (sum_torque - t.load.torque_nm).length() / t.load.torque_nm.length(),
+            1e-12,
+        ),
+        Check::abs(
+            "mesh_part_loads_torque",
+            "|tool torque − Σ (contact point − reference) × (−W ẑ)| / |expected|",
+            "1",
+            0.0,
+            (t.load.torque_nm - expected_torque).length() / expected_torque.length(),
+            1e-6,
+        ),
+        Check::abs(
+            "mesh_part_loads_contacts",
+            "contacts on (left, right) = (1, 1), encoded 10·left + right",
+            "1",
+            11.0,
+            (10 * t.part_loads[0].contacts + t.part_loads[1].contacts) as f64,
             0.0,
         ),
     ]

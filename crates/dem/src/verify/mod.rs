@@ -189,6 +189,10 @@ pub const GROUPS: &[Group] = &[
         run: mesh::mesh_rolling_friction,
     },
     Group {
+        name: "mesh_part_loads",
+        run: mesh::mesh_part_loads,
+    },
+    Group {
         name: "momentum_tools",
         run: mesh::momentum_tools,
     },
