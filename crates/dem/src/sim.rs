@@ -42,6 +42,15 @@ pub struct SimConfig {
     /// Re-sort the particle store by cell every this many rebuilds (0 = never).
     pub sort_every_rebuilds: u32,
     pub models: ContactModels,
+    /// Largest overlap allowed at set-up (particle–particle and particle–wall),
+    /// as a fraction of the radius. 5 % by default; a bed settled elsewhere
+    /// with soft particles may need more (the peers' blade bed has 11 %).
+    #[serde(default = "default_start_overlap")]
+    pub start_overlap_limit_fraction: f64,
+}
+
+fn default_start_overlap() -> f64 {
+    OVERLAP_LIMIT_FRACTION
 }
 
 impl Default for SimConfig {
@@ -54,6 +63,7 @@ impl Default for SimConfig {
             max_speed_m_per_s: 500.0,
             sort_every_rebuilds: 10,
             models: ContactModels::default(),
+            start_overlap_limit_fraction: OVERLAP_LIMIT_FRACTION,
         }
     }
 }
@@ -185,6 +195,13 @@ impl Simulation {
                 format!("{} (must be positive)", config.skin_m),
             ));
         }
+        let start_limit = config.start_overlap_limit_fraction;
+        if !(start_limit > 0.0 && start_limit < 1.0) {
+            return Err(DemError::invalid(
+                "start_overlap_limit_fraction",
+                format!("{start_limit} (must be in (0, 1))"),
+            ));
+        }
         if !(config.rayleigh_fraction > 0.0 && config.rayleigh_fraction.is_finite()) {
             return Err(DemError::invalid(
                 "rayleigh_fraction",
@@ -245,13 +262,14 @@ impl Simulation {
                         format!("{} starts outside wall '{}'", s.position_m, w.name),
                     ));
                 }
-                if s.radius_m - d > OVERLAP_LIMIT_FRACTION * s.radius_m {
+                if s.radius_m - d > start_limit * s.radius_m {
                     return Err(DemError::invalid(
                         format!("particle {k} position_m"),
                         format!(
-                            "overlaps wall '{}' by {:.3} % of its radius (limit 5 %)",
+                            "overlaps wall '{}' by {:.3} % of its radius (limit {} %, start_overlap_limit_fraction)",
                             w.name,
-                            100.0 * (s.radius_m - d) / s.radius_m
+                            100.0 * (s.radius_m - d) / s.radius_m,
+                            100.0 * start_limit
                         ),
                     ));
                 }
@@ -303,12 +321,13 @@ impl Simulation {
         sim.adjacency.reserve(n, 5 * n + 1024);
         sim.rebuild_neighbors(true);
         if let Some((a, b, frac)) = sim.worst_pair_overlap() {
-            if frac > OVERLAP_LIMIT_FRACTION {
+            if frac > start_limit {
                 return Err(DemError::invalid(
                     format!("particle {a} position_m"),
                     format!(
-                        "overlaps particle {b} by {:.3} % of a radius (limit 5 %)",
-                        100.0 * frac
+                        "overlaps particle {b} by {:.3} % of a radius (limit {} %, start_overlap_limit_fraction)",
+                        100.0 * frac,
+                        100.0 * start_limit
                     ),
                 ));
             }

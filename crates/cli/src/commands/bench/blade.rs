@@ -309,14 +309,16 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
             rolling,
             ..Default::default()
         },
+        // the shipped bed was settled by LIGGGHTS with soft spheres: pair
+        // overlaps up to 11.4 %, floor overlaps up to 9.2 % of R
+        start_overlap_limit_fraction: 0.15,
         ..dem::SimConfig::default()
     };
     let mut sim = dem::with_threads(a.threads, || build(&bed, variant, cfg, tool))?
         .with_context(|| {
             format!(
-                "building the blade case from {} (a settled soft bed: LIGGGHTS left pair overlaps up to 11 % and floor overlaps up to 9 % of R in the shipped one; the engine's set-up limit is {} % of R)",
-                data_path.display(),
-                100.0 * dem::sim::OVERLAP_LIMIT_FRACTION
+                "building the blade case from {}",
+                data_path.display()
             )
         })?;
     for w in &sim.warnings {
