@@ -440,6 +440,8 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         "setup_s": setup_s,
         "particle_steps_per_s": ps,
         "loop_cpu_s": cpu_s,
+        // the command-line contract's name (architecture.md) for the same window mean
+        "mean_tool_force_x_n": win.map(|w| w.0[0]),
         "mean_fx_window_n": win.map(|w| w.0[0]),
         "mean_fy_window_n": win.map(|w| w.0[1]),
         "mean_fz_window_n": win.map(|w| w.0[2]),
