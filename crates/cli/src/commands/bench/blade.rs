@@ -38,6 +38,10 @@ pub const README_WINDOWS_S: [(f64, f64); 2] = [(0.1, 0.3), (0.5, 0.74)];
 pub struct BladeArgs {
     #[arg(long, default_value_t = STEPS)]
     steps: u64,
+    /// Time step as a fraction of the Rayleigh step (the peers' case: 0.2; for
+    /// time-step convergence studies, with --steps scaled to keep 0.738 s).
+    #[arg(long, default_value_t = 0.2)]
+    rayleigh_fraction: f64,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -231,7 +235,6 @@ fn build(
         .collect();
     config.skin_m = 0.002;
     config.gravity_m_per_s2 = [0.0, 0.0, -9.81].into();
-    config.rayleigh_fraction = 0.2;
     let scene = dem::sim::Scene {
         spheres,
         walls: dem::box_walls(bed.box_lo_m, bed.box_hi_m, 1, true),
@@ -312,6 +315,7 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         // the shipped bed was settled by LIGGGHTS with soft spheres: pair
         // overlaps up to 11.4 %, floor overlaps up to 9.2 % of R
         start_overlap_limit_fraction: 0.15,
+        rayleigh_fraction: a.rayleigh_fraction,
         ..dem::SimConfig::default()
     };
     let mut sim = dem::with_threads(a.threads, || build(&bed, variant, cfg, tool))?
