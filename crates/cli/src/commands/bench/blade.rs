@@ -319,12 +319,7 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         ..dem::SimConfig::default()
     };
     let mut sim = dem::with_threads(a.threads, || build(&bed, variant, cfg, tool))?
-        .with_context(|| {
-            format!(
-                "building the blade case from {}",
-                data_path.display()
-            )
-        })?;
+        .with_context(|| format!("building the blade case from {}", data_path.display()))?;
     for w in &sim.warnings {
         eprintln!("warning: {w}");
     }
