@@ -194,6 +194,8 @@ pub struct Tool {
     slots: Vec<CandidateSlot>,
     #[serde(skip)]
     next_history: Vec<ToolHistory>,
+    #[serde(skip)]
+    scan_mask: Vec<bool>,
     /// Radius of the mesh about its reference point (rescan bound for rotation), m.
     reach_radius_m: f64,
 }
@@ -276,6 +278,7 @@ impl Tool {
             candidates: Vec::new(),
             slots: Vec::new(),
             next_history: Vec::new(),
+            scan_mask: Vec::new(),
             reach_radius_m,
         };
         tool.part_loads = vec![ToolLoad::default(); tool.mesh.part_names().len().max(1)];
@@ -477,21 +480,30 @@ impl Tool {
     }
 
     /// Candidates: particles within R + `margin_m` of the world bounding box.
+    /// A parallel pass marks them, a sequential pass collects them in index
+    /// order into the kept buffer (no allocation once it has grown).
     pub(crate) fn scan(&mut self, particles: &ParticleStore, margin_m: f64) {
         let (lo, hi) = self.world_bounds();
         let pos = &particles.position_m;
         let rad = &particles.radius_m;
+        self.scan_mask.resize(particles.len(), false);
+        self.scan_mask
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(4096)
+            .for_each(|(k, near)| {
+                let x = pos[k];
+                let d = (lo - x).max(x - hi).max(DVec3::ZERO);
+                let r = rad[k] + margin_m;
+                *near = d.length_squared() <= r * r;
+            });
         self.candidates.clear();
-        self.candidates.par_extend(
-            (0..particles.len() as u32)
-                .into_par_iter()
-                .with_min_len(4096)
-                .filter(|&k| {
-                    let x = pos[k as usize];
-                    let d = (lo - x).max(x - hi).max(DVec3::ZERO);
-                    let r = rad[k as usize] + margin_m;
-                    d.length_squared() <= r * r
-                }),
+        self.candidates.extend(
+            self.scan_mask
+                .iter()
+                .enumerate()
+                .filter(|(_, &near)| near)
+                .map(|(k, _)| k as u32),
         );
         self.scan_pose = self.pose;
     }
