@@ -168,10 +168,7 @@ fn steady_state_steps_with_clumps_and_a_turning_tool_do_not_allocate() {
             sim.rebuilds > rebuilds + 5,
             "the window must contain rebuilds"
         );
-        assert!(
-            paddle_contacts > 100,
-            "the paddle must be stirring"
-        );
+        assert!(paddle_contacts > 100, "the paddle must be stirring");
         assert_eq!(
             after - before,
             0,
