@@ -167,23 +167,38 @@ pub fn angular_momentum(q: DQuat, omega_world: DVec3, inertia: DVec3) -> DVec3 {
 /// `l_world` held fixed (symmetric splitting of the free rotor, see module doc).
 #[inline]
 pub fn free_rotation(q: DQuat, l_world: DVec3, inertia: DVec3, dt: f64) -> DQuat {
-    let mut q = q;
-    let mut lb = q.inverse() * l_world;
+    let (mut w, mut x, mut y, mut z) = (q.w, q.x, q.y, q.z);
+    let lb = q.inverse() * l_world;
+    let mut l = [lb.x, lb.y, lb.z];
+    // reciprocals up front: three independent divisions instead of five chained ones
+    let inv = inertia.recip();
+    let i = [inv.x, inv.y, inv.z];
     let half = 0.5 * dt;
-    for (axis, h) in [(0, half), (1, half), (2, dt), (1, half), (0, half)] {
-        let (e, lk, ik) = match axis {
-            0 => (DVec3::X, lb.x, inertia.x),
-            1 => (DVec3::Y, lb.y, inertia.y),
-            _ => (DVec3::Z, lb.z, inertia.z),
-        };
-        let theta = lk / ik * h;
-        if theta != 0.0 {
-            let r = axis_rotation(e, theta);
-            q *= r;
-            lb = r.inverse() * lb;
+    // each sub-step turns the body about one principal axis: q ← q·(s e_k, c)
+    // and the body-frame L turns the other way (written out: both are sparse)
+    for (k, h) in [(0, half), (1, half), (2, dt), (1, half), (0, half)] {
+        let theta = l[k] * i[k] * h;
+        if theta == 0.0 {
+            continue;
+        }
+        let (s, c) = half_angle_sin_cos(theta);
+        let (ct, st) = (c * c - s * s, 2.0 * s * c);
+        match k {
+            0 => {
+                (w, x, y, z) = (w * c - x * s, x * c + w * s, y * c + z * s, z * c - y * s);
+                (l[1], l[2]) = (l[1] * ct + l[2] * st, l[2] * ct - l[1] * st);
+            }
+            1 => {
+                (w, x, y, z) = (w * c - y * s, x * c - z * s, y * c + w * s, z * c + x * s);
+                (l[0], l[2]) = (l[0] * ct - l[2] * st, l[2] * ct + l[0] * st);
+            }
+            _ => {
+                (w, x, y, z) = (w * c - z * s, x * c + y * s, y * c - x * s, z * c + w * s);
+                (l[0], l[1]) = (l[0] * ct + l[1] * st, l[1] * ct - l[0] * st);
+            }
         }
     }
-    q.normalize()
+    DQuat::from_xyzw(x, y, z, w).normalize()
 }
 
 /// Member data of one sphere: (clump, body id, body-frame offset, clump mass, smallest moment).
@@ -428,14 +443,14 @@ impl Simulation {
     }
 }
 
-/// Rotation by `theta` about the unit axis `e`. DEM steps turn by tiny angles
-/// (ω·dt ~ 1e-4), where the series of sin and cos of θ/2 to θ⁵ is exact to
-/// rounding (next term < 1e-19 for |θ| < 0.01) and several times cheaper than
-/// `sin_cos`, which this is called five times per clump and step.
+/// sin and cos of θ/2. DEM steps turn by tiny angles (ω·dt ~ 1e-4), where
+/// the series to (θ/2)⁵ is exact to rounding (next term < 1e-19 for |θ| < 0.01)
+/// and several times cheaper than `sin_cos`, which is needed five times per
+/// clump and step.
 #[inline]
-fn axis_rotation(e: DVec3, theta: f64) -> DQuat {
+fn half_angle_sin_cos(theta: f64) -> (f64, f64) {
     let h = 0.5 * theta;
-    let (s, c) = if h.abs() < 0.005 {
+    if h.abs() < 0.005 {
         let h2 = h * h;
         (
             h * (1.0 - h2 / 6.0 * (1.0 - h2 / 20.0)),
@@ -443,19 +458,61 @@ fn axis_rotation(e: DVec3, theta: f64) -> DQuat {
         )
     } else {
         h.sin_cos()
-    };
-    DQuat::from_xyzw(e.x * s, e.y * s, e.z * s, c)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     #[test]
-    fn axis_rotation_matches_the_library_on_both_branches() {
+    fn half_angle_series_matches_the_library_on_both_branches() {
         for &t in &[1e-9, 3e-5, 1e-3, 0.0099, 0.0101, 0.3, -2.0] {
-            let e = glam::DVec3::new(1.0, -2.0, 0.5).normalize();
-            let a = super::axis_rotation(e, t);
-            let b = glam::DQuat::from_axis_angle(e, t);
-            assert!((a - b).length() < 2e-16, "{t}: {a} vs {b}");
+            let (s, c) = super::half_angle_sin_cos(t);
+            assert!(
+                (s - (0.5 * t).sin()).abs() < 1e-17 && (c - (0.5 * t).cos()).abs() < 2e-16,
+                "{t}"
+            );
+        }
+    }
+
+    /// The splitting written with library quaternion products (the reference
+    /// for the sparse, written-out version).
+    fn free_rotation_reference(
+        q: glam::DQuat,
+        l_world: glam::DVec3,
+        inertia: glam::DVec3,
+        dt: f64,
+    ) -> glam::DQuat {
+        use glam::{DQuat, DVec3};
+        let mut q = q;
+        let mut lb = q.inverse() * l_world;
+        for (axis, h) in [
+            (0, 0.5 * dt),
+            (1, 0.5 * dt),
+            (2, dt),
+            (1, 0.5 * dt),
+            (0, 0.5 * dt),
+        ] {
+            let (e, lk, ik) = match axis {
+                0 => (DVec3::X, lb.x, inertia.x),
+                1 => (DVec3::Y, lb.y, inertia.y),
+                _ => (DVec3::Z, lb.z, inertia.z),
+            };
+            let r = DQuat::from_axis_angle(e, lk / ik * h);
+            q *= r;
+            lb = r.inverse() * lb;
+        }
+        q.normalize()
+    }
+
+    #[test]
+    fn written_out_splitting_equals_the_quaternion_products() {
+        let inertia = glam::DVec3::new(1.0, 2.5, 3.0) * 1e-6;
+        let q = glam::DQuat::from_euler(glam::EulerRot::XYZ, 0.4, -1.1, 2.0);
+        for &dt in &[1e-5, 1e-3, 0.05] {
+            let l = glam::DVec3::new(3e-6, -1e-5, 2e-5);
+            let a = super::free_rotation(q, l, inertia, dt);
+            let b = free_rotation_reference(q, l, inertia, dt);
+            assert!((a - b).length() < 1e-14, "{dt}: {a} vs {b}");
         }
     }
 

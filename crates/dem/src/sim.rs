@@ -482,11 +482,13 @@ impl Simulation {
                 (*x - *x0).length_squared()
             })
             .reduce(|| 0.0, f64::max);
-        let max_disp2 = max_disp2.max(self.clump_first_half());
         for t in &mut self.tools {
             t.advance(dt);
         }
         self.timers.add(Stage::FirstHalf, t0);
+        let t0 = Instant::now();
+        let max_disp2 = max_disp2.max(self.clump_first_half());
+        self.timers.add(Stage::Clumps, t0);
 
         let t0 = Instant::now();
         let half_skin = 0.5 * self.config.skin_m;
@@ -521,8 +523,10 @@ impl Simulation {
         self.time_s += self.dt_s;
         self.gather(true)?;
         self.clear_tool_buffers();
-        self.clump_forces(true)?;
         self.timers.add(Stage::GatherIntegrate, t0);
+        let t0 = Instant::now();
+        self.clump_forces(true)?;
+        self.timers.add(Stage::Clumps, t0);
 
         let t0 = Instant::now();
         self.wall_reactions();

@@ -16,18 +16,21 @@ pub enum Stage {
     Tools,
     /// Fixed-order gather per particle + body forces + second half kick.
     GatherIntegrate,
+    /// Clump bodies: kicks, free-rotation drift, member placement, force sums.
+    Clumps,
     /// Wall reactions and diagnostics.
     Walls,
     /// Output and checkpoints (timed by the caller).
     Output,
 }
 
-pub const STAGES: [Stage; 7] = [
+pub const STAGES: [Stage; 8] = [
     Stage::FirstHalf,
     Stage::Neighbor,
     Stage::ContactForce,
     Stage::Tools,
     Stage::GatherIntegrate,
+    Stage::Clumps,
     Stage::Walls,
     Stage::Output,
 ];
@@ -40,6 +43,7 @@ impl Stage {
             Stage::ContactForce => "contact_forces",
             Stage::Tools => "tool_contacts",
             Stage::GatherIntegrate => "gather_second_half",
+            Stage::Clumps => "clump_bodies",
             Stage::Walls => "wall_reactions",
             Stage::Output => "output",
         }
@@ -49,7 +53,7 @@ impl Stage {
 /// Accumulated wall time per stage.
 #[derive(Clone, Debug, Default)]
 pub struct StageTimers {
-    pub totals: [Duration; 7],
+    pub totals: [Duration; 8],
 }
 
 impl StageTimers {
