@@ -286,6 +286,7 @@ impl Simulation {
             gap = gap.max(-contact::interaction_threshold_m(p, r_max));
         }
         let n = particles.len();
+        let has_tools = !tools.is_empty();
         let mut sim = Simulation {
             extra_m: config.skin_m + gap,
             config,
@@ -310,9 +311,10 @@ impl Simulation {
             pair_forces: Vec::new(),
             pair_j_side: Vec::new(),
             wall_forces: Vec::new(),
-            tool_force_n: vec![DVec3::ZERO; n],
-            tool_torque_nm: vec![DVec3::ZERO; n],
-            tool_rolling_nm: vec![0.0; n],
+            // per-particle tool buffers only when there are tools (56 B a particle)
+            tool_force_n: vec![DVec3::ZERO; if has_tools { n } else { 0 }],
+            tool_torque_nm: vec![DVec3::ZERO; if has_tools { n } else { 0 }],
+            tool_rolling_nm: vec![0.0; if has_tools { n } else { 0 }],
         };
         // room for a dense packing (about 3.5 candidates per sphere in a half list)
         neighbor::reserve(&mut sim.contacts, &mut sim.scratch, 5 * n + 1024, n + 64);
@@ -378,9 +380,11 @@ impl Simulation {
             tool_rolling_nm: Vec::new(),
         };
         let n = sim.particles.len();
-        sim.tool_force_n.resize(n, DVec3::ZERO);
-        sim.tool_torque_nm.resize(n, DVec3::ZERO);
-        sim.tool_rolling_nm.resize(n, 0.0);
+        if !sim.tools.is_empty() {
+            sim.tool_force_n.resize(n, DVec3::ZERO);
+            sim.tool_torque_nm.resize(n, DVec3::ZERO);
+            sim.tool_rolling_nm.resize(n, 0.0);
+        }
         sim.clumps
             .refresh_members(&sim.particles.clump, &sim.particles.id);
         for t in &mut sim.tools {
