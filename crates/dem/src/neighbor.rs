@@ -55,6 +55,9 @@ pub struct Adjacency {
     pub j_entries: Vec<u32>,
     /// For pair k, its slot in the j-ordered side buffer (inverse of `j_entries`).
     pub j_slot: Vec<u32>,
+    /// Per j slot: 1 if the contact stage wrote a j side there this step, 0 if
+    /// the pair was apart (its side is then not written, and the gather skips it).
+    pub j_live: Vec<u8>,
     cursor: Vec<u32>,
 }
 
@@ -73,7 +76,8 @@ impl Adjacency {
                 if r[1] == 0 {
                     r[0] = k as u32;
                 }
-                debug_assert_eq!(
+                // the contact stage relies on this: the runs partition the list
+                assert_eq!(
                     r[0] + r[1],
                     k as u32,
                     "contacts of one particle must be contiguous"
@@ -97,6 +101,9 @@ impl Adjacency {
         self.j_slot.clear();
         headroom(&mut self.j_slot, pairs.len());
         self.j_slot.resize(pairs.len(), 0);
+        self.j_live.clear();
+        headroom(&mut self.j_live, pairs.len());
+        self.j_live.resize(pairs.len(), 0);
         let cursor = &mut self.cursor;
         cursor.clear();
         cursor.extend_from_slice(&self.j_start[..n_particles]);
@@ -111,6 +118,7 @@ impl Adjacency {
     pub fn reserve(&mut self, particles: usize, pairs: usize) {
         self.j_entries.reserve(pairs);
         self.j_slot.reserve(pairs);
+        self.j_live.reserve(pairs);
         self.i_run.reserve(particles);
         self.wall_run.reserve(particles);
         self.j_start.reserve(particles + 1);
@@ -496,11 +504,25 @@ pub fn rebuild(
     s.wall_src.clear();
     headroom(&mut s.pair_src, n_pairs);
     headroom(&mut s.wall_src, n_walls);
-    for c in &s.chunks {
-        list.pairs.extend_from_slice(&c.pairs);
-        list.walls.extend_from_slice(&c.walls);
-        s.pair_src.extend_from_slice(&c.pair_src);
-        s.wall_src.extend_from_slice(&c.wall_src);
+    {
+        // concatenate in chunk order: the pair list and its sources side by side
+        let chunks = &s.chunks;
+        let (pairs, walls_out) = (&mut list.pairs, &mut list.walls);
+        let (pair_src, wall_src) = (&mut s.pair_src, &mut s.wall_src);
+        rayon::join(
+            || {
+                for c in chunks {
+                    pairs.extend_from_slice(&c.pairs);
+                    walls_out.extend_from_slice(&c.walls);
+                }
+            },
+            || {
+                for c in chunks {
+                    pair_src.extend_from_slice(&c.pair_src);
+                    wall_src.extend_from_slice(&c.wall_src);
+                }
+            },
+        );
     }
     // --- carry the active history over from the old list
     let (ph, pr) = (&s.prev_pair_history, &s.prev_pair_rolling);

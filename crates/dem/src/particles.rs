@@ -3,6 +3,7 @@
 //! body; clumps (rigid groups of spheres, no intra-body contacts) will share one.
 
 use glam::DVec3;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{DemError, Result};
@@ -115,9 +116,17 @@ impl ParticleStore {
     /// Reorder all arrays by `order` (new index k takes old index order[k]);
     /// `scratch` keeps its capacity, so repeated sorts do not allocate.
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
-        fn apply<T: Copy>(v: &mut [T], order: &[u32], tmp: &mut Vec<T>) {
+        fn apply<T: Copy + Send + Sync>(v: &mut [T], order: &[u32], tmp: &mut Vec<T>) {
             tmp.clear();
-            tmp.extend(order.iter().map(|&o| v[o as usize]));
+            // the gather is the costly part (random reads); the indexed parallel
+            // extend writes in place into the kept capacity
+            let src = &*v;
+            tmp.par_extend(
+                order
+                    .par_iter()
+                    .with_min_len(4096)
+                    .map(|&o| src[o as usize]),
+            );
             v.copy_from_slice(tmp);
         }
         let s = scratch;

@@ -15,10 +15,11 @@ use glam::DVec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use crate::contact::batch::{BatchInput, PairBatch, LANES};
 use crate::contact::{self, ContactForces, ContactKinematics, ContactModels, StoredHistory};
 use crate::error::{DemError, Result};
 use crate::material::{MaterialTable, RollingModel};
-use crate::neighbor::{self, Adjacency, ContactList, NeighborScratch, PairEntry, WallEntry};
+use crate::neighbor::{self, Adjacency, ContactList, NeighborScratch, WallEntry};
 use crate::particles::{ParticleStore, SphereSpec};
 use crate::timestep;
 use crate::timing::{Stage, StageTimers};
@@ -54,13 +55,6 @@ impl Default for SimConfig {
     }
 }
 
-/// What a pair contact hands to body i, in pair order.
-#[derive(Clone, Copy, Debug, Default)]
-struct ISide {
-    force_i_n: DVec3,
-    torque_i_nm: DVec3,
-}
-
 /// What a pair contact hands to body j, stored in j order so the gather reads
 /// it sequentially.
 #[derive(Clone, Copy, Debug, Default)]
@@ -69,22 +63,37 @@ struct JSide {
     torque_j_nm: DVec3,
 }
 
-/// Writes each pair's j side into its own slot of the j-ordered buffer from
-/// parallel workers.
+/// Element access to a buffer from parallel workers that touch disjoint
+/// elements (each contact's own history and j slot).
 #[derive(Clone, Copy)]
-struct SlotWriter(*mut JSide, usize);
+struct Disjoint<T>(*mut T, usize);
 
-// SAFETY: the slots come from `Adjacency::j_slot`, a permutation of 0..len, so
-// every slot is written by exactly one contact and none is read meanwhile.
-unsafe impl Send for SlotWriter {}
-unsafe impl Sync for SlotWriter {}
+// SAFETY: users only touch elements no other worker touches (see each call).
+unsafe impl<T: Send> Send for Disjoint<T> {}
+unsafe impl<T: Send> Sync for Disjoint<T> {}
 
-impl SlotWriter {
+impl<T> Disjoint<T> {
+    fn new(v: &mut [T]) -> Self {
+        Disjoint(v.as_mut_ptr(), v.len())
+    }
+
+    /// # Safety
+    /// No other worker may access element `k` while the reference lives.
     #[inline]
-    fn write(self, slot: usize, value: JSide) {
-        assert!(slot < self.1);
-        // SAFETY: in bounds (checked) and written by one contact only (see above)
-        unsafe { self.0.add(slot).write(value) }
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn get_mut(&self, k: usize) -> &mut T {
+        assert!(k < self.1);
+        // SAFETY: in bounds (checked); exclusive by the caller's contract
+        unsafe { &mut *self.0.add(k) }
+    }
+
+    /// # Safety
+    /// No other worker may access element `k` meanwhile.
+    #[inline]
+    unsafe fn write(&self, k: usize, value: T) {
+        assert!(k < self.1);
+        // SAFETY: in bounds (checked); exclusive by the caller's contract
+        unsafe { self.0.add(k).write(value) }
     }
 }
 
@@ -111,7 +120,6 @@ pub struct Simulation {
     extra_m: f64,
     adjacency: Adjacency,
     scratch: NeighborScratch,
-    pair_forces: Vec<ISide>,
     pair_j_side: Vec<JSide>,
     wall_forces: Vec<ContactForces>,
     /// |ω| per particle (refreshed by the first half-step), rad/s.
@@ -224,7 +232,6 @@ impl Simulation {
             overlap_warned: false,
             adjacency: Adjacency::default(),
             scratch: NeighborScratch::default(),
-            pair_forces: Vec::new(),
             pair_j_side: Vec::new(),
             wall_forces: Vec::new(),
             spin_rad_per_s: Vec::new(),
@@ -232,7 +239,6 @@ impl Simulation {
         };
         // room for a dense packing (about 3.5 candidates per sphere in a half list)
         neighbor::reserve(&mut sim.contacts, &mut sim.scratch, 5 * n + 1024, n + 64);
-        sim.pair_forces.reserve(5 * n + 1024);
         sim.pair_j_side.reserve(5 * n + 1024);
         sim.adjacency.reserve(n, 5 * n + 1024);
         sim.rebuild_neighbors(true);
@@ -280,7 +286,6 @@ impl Simulation {
             overlap_warned: parts.overlap_warned,
             adjacency: Adjacency::default(),
             scratch: NeighborScratch::default(),
-            pair_forces: Vec::new(),
             pair_j_side: Vec::new(),
             wall_forces: Vec::new(),
             spin_rad_per_s: Vec::new(),
@@ -289,8 +294,6 @@ impl Simulation {
         sim.refresh_spin();
         sim.adjacency.build(sim.particles.len(), &sim.contacts);
         sim.refresh_spin_stop();
-        sim.pair_forces
-            .resize(sim.contacts.pairs.len(), ISide::default());
         sim.pair_j_side
             .resize(sim.contacts.pairs.len(), JSide::default());
         sim.wall_forces
@@ -355,8 +358,6 @@ impl Simulation {
         self.reference_position_m.clear();
         self.reference_position_m
             .extend_from_slice(&self.particles.position_m);
-        self.pair_forces
-            .resize(self.contacts.pairs.len(), ISide::default());
         self.pair_j_side
             .resize(self.contacts.pairs.len(), JSide::default());
         self.wall_forces
@@ -451,117 +452,286 @@ impl Simulation {
         Ok(())
     }
 
+    /// Pair and wall contact forces. Pairs are evaluated particle by particle
+    /// over each particle's run as body i, so body i's share is summed on the
+    /// spot (starting from its weight, in run order) into `force_n`/`torque_nm`,
+    /// which hold that partial sum until [`Self::gather`] adds the j sides and
+    /// walls. Body j's share goes to its slot of the j-ordered buffer.
     fn compute_contact_forces(&mut self) {
-        let p = &self.particles;
         let mats = &self.materials;
         let models = self.config.models;
         let dt = self.dt_s;
+        let g = self.config.gravity_m_per_s2;
         let epsd = self.uses_rolling_springs();
-        let pos = &p.position_m;
-        let vel = &p.velocity_m_per_s;
-        let omg = &p.angular_velocity_rad_per_s;
-        let rad = &p.radius_m;
-        let mass = &p.mass_kg;
-        let inv_i = &p.inv_inertia_per_kg_m2;
-        let mat = &p.material;
+        let ParticleStore {
+            position_m: pos,
+            velocity_m_per_s: vel,
+            angular_velocity_rad_per_s: omg,
+            radius_m: rad,
+            mass_kg: mass,
+            inv_inertia_per_kg_m2: inv_i,
+            material: mat,
+            force_n,
+            torque_nm,
+            ..
+        } = &mut self.particles;
+        let (pos, vel, omg, rad, mass, inv_i, mat) =
+            (&*pos, &*vel, &*omg, &*rad, &*mass, &*inv_i, &*mat);
         let spin = &self.spin_rad_per_s;
         let stop = &self.spin_stop_nm_s;
-        let j_side = SlotWriter(self.pair_j_side.as_mut_ptr(), self.pair_j_side.len());
-        let j_slot = &self.adjacency.j_slot;
-        let pair = |e: &PairEntry,
-                    h: &mut StoredHistory,
-                    roll: Option<&mut DVec3>,
-                    out: &mut ISide,
-                    slot: u32| {
-            let (i, j) = (e.i as usize, e.j as usize);
-            let params = mats.pair(mat[i] as usize, mat[j] as usize);
-            let d = pos[i] - pos[j];
-            let dist2 = d.length_squared();
-            let (ri, rj) = (rad[i], rad[j]);
-            let sum = ri + rj;
-            if params.surface_energy_j_per_m2 == 0.0 && dist2 >= sum * sum {
-                *out = ISide::default();
-                j_side.write(slot as usize, JSide::default());
-                // most candidates are apart: write the history only if it holds something
-                if h.is_active() {
-                    *h = StoredHistory::default();
-                }
-                if let Some(r) = roll {
-                    *r = DVec3::ZERO;
-                }
-                return;
-            }
-            let dist = dist2.sqrt();
-            let n = d * (1.0 / dist);
-            let overlap = sum - dist;
-            let vi = vel[i] + omg[i].cross(-ri * n);
-            let vj = vel[j] + omg[j].cross(rj * n);
-            let (mi, mj) = (mass[i], mass[j]);
-            let (rli, rlj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
-            let rolling_inertia = if epsd {
-                let x = 1.0 / inv_i[i] + mi * rli * rli;
-                let y = 1.0 / inv_i[j] + mj * rlj * rlj;
-                x * y / (x + y)
-            } else {
-                0.0
-            };
-            // one division for both R* and m*
-            let inv = 1.0 / (sum * (mi + mj));
-            let k = ContactKinematics {
-                normal: n,
-                overlap_m: overlap,
-                effective_radius_m: ri * rj * (mi + mj) * inv,
-                effective_mass_kg: mi * mj * sum * inv,
-                lever_i_m: ri,
-                lever_j_m: rj,
-                rolling_lever_i_m: rli,
-                rolling_lever_j_m: rlj,
-                spin_stop_i_nm_s: stop[i],
-                spin_stop_j_nm_s: stop[j],
-                relative_velocity_m_per_s: vi - vj,
-                omega_i_rad_per_s: omg[i],
-                omega_j_rad_per_s: omg[j],
-                spin_i_rad_per_s: spin[i],
-                spin_j_rad_per_s: spin[j],
-                rolling_inertia_kg_m2: rolling_inertia,
-            };
-            let old = h.with_rolling(roll.as_ref().map_or(DVec3::ZERO, |r| **r));
-            let (f, nh) = contact::evaluate(params, &models, &k, &old, dt);
-            j_side.write(
-                slot as usize,
-                JSide {
-                    force_i_n: f.force_i_n,
-                    torque_j_nm: f.torque_j_nm,
-                },
-            );
-            *out = ISide {
-                force_i_n: f.force_i_n,
-                torque_i_nm: f.torque_i_nm,
-            };
-            *h = StoredHistory::from(&nh);
-            if let Some(r) = roll {
-                *r = nh.rolling_nm;
-            }
-        };
+        let Adjacency {
+            i_run,
+            j_slot,
+            j_live,
+            ..
+        } = &mut self.adjacency;
+        let (i_run, j_slot) = (&*i_run, &*j_slot);
         let list = &mut self.contacts;
-        if epsd {
-            list.pairs
-                .par_iter()
-                .zip(list.pair_history.par_iter_mut())
-                .zip(list.pair_rolling.par_iter_mut())
-                .zip(self.pair_forces.par_iter_mut())
-                .zip(j_slot.par_iter())
-                .with_min_len(2048)
-                .for_each(|((((e, h), r), out), &slot)| pair(e, h, Some(r), out, slot));
+        let pairs = &list.pairs;
+        assert!(
+            j_slot.len() == pairs.len()
+                && j_live.len() == pairs.len()
+                && list.pair_history.len() == pairs.len()
+                && self.pair_j_side.len() == pairs.len()
+                && (!epsd || list.pair_rolling.len() == pairs.len())
+        );
+        let j_side = Disjoint::new(&mut self.pair_j_side);
+        let live = Disjoint::new(j_live);
+        let history = Disjoint::new(&mut list.pair_history);
+        let rolling_springs = Disjoint::new(&mut list.pair_rolling);
+        let scalar_particle = |i: usize| {
+            let mut force = mass[i] * g;
+            let mut torque = DVec3::ZERO;
+            let [a, len] = i_run[i];
+            let (xi, vel_i, omg_i) = (pos[i], vel[i], omg[i]);
+            let (ri, mi, mat_i) = (rad[i], mass[i], mat[i] as usize);
+            for k in a as usize..(a + len) as usize {
+                let j = pairs[k].j as usize;
+                let slot = j_slot[k] as usize;
+                // SAFETY: the runs of `i_run` partition the pair list (checked when
+                // the adjacency is built) and `j_slot` is a permutation, so pair k
+                // and slot `slot` belong to this particle's run only.
+                let h = unsafe { history.get_mut(k) };
+                let params = mats.pair(mat_i, mat[j] as usize);
+                let d = xi - pos[j];
+                let dist2 = d.length_squared();
+                let rj = rad[j];
+                let sum = ri + rj;
+                if params.surface_energy_j_per_m2 == 0.0 && dist2 >= sum * sum {
+                    unsafe { live.write(slot, 0) };
+                    // most candidates are apart: write the history only if it holds something
+                    if h.is_active() {
+                        *h = StoredHistory::default();
+                    }
+                    if epsd {
+                        unsafe { rolling_springs.write(k, DVec3::ZERO) };
+                    }
+                    continue;
+                }
+                let dist = dist2.sqrt();
+                let n = d * (1.0 / dist);
+                let overlap = sum - dist;
+                let vi = vel_i + omg_i.cross(-ri * n);
+                let vj = vel[j] + omg[j].cross(rj * n);
+                let mj = mass[j];
+                let (rli, rlj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
+                let rolling_inertia = if epsd {
+                    let x = 1.0 / inv_i[i] + mi * rli * rli;
+                    let y = 1.0 / inv_i[j] + mj * rlj * rlj;
+                    x * y / (x + y)
+                } else {
+                    0.0
+                };
+                // one division for both R* and m*
+                let inv = 1.0 / (sum * (mi + mj));
+                let kin = ContactKinematics {
+                    normal: n,
+                    overlap_m: overlap,
+                    effective_radius_m: ri * rj * (mi + mj) * inv,
+                    effective_mass_kg: mi * mj * sum * inv,
+                    lever_i_m: ri,
+                    lever_j_m: rj,
+                    rolling_lever_i_m: rli,
+                    rolling_lever_j_m: rlj,
+                    spin_stop_i_nm_s: stop[i],
+                    spin_stop_j_nm_s: stop[j],
+                    relative_velocity_m_per_s: vi - vj,
+                    omega_i_rad_per_s: omg_i,
+                    omega_j_rad_per_s: omg[j],
+                    spin_i_rad_per_s: spin[i],
+                    spin_j_rad_per_s: spin[j],
+                    rolling_inertia_kg_m2: rolling_inertia,
+                };
+                let old_roll = if epsd {
+                    unsafe { *rolling_springs.get_mut(k) }
+                } else {
+                    DVec3::ZERO
+                };
+                let old = h.with_rolling(old_roll);
+                let (f, nh) = contact::evaluate(params, &models, &kin, &old, dt);
+                unsafe {
+                    live.write(slot, 1);
+                    j_side.write(
+                        slot,
+                        JSide {
+                            force_i_n: f.force_i_n,
+                            torque_j_nm: f.torque_j_nm,
+                        },
+                    )
+                };
+                force += f.force_i_n;
+                torque += f.torque_i_nm;
+                *h = StoredHistory::from(&nh);
+                if epsd {
+                    unsafe { rolling_springs.write(k, nh.rolling_nm) };
+                }
+            }
+            (force, torque)
+        };
+        // the common law (no cohesion, constant rolling torque) runs in batches
+        let batched = models.rolling == RollingModel::ConstantTorque
+            && mats.pairs.iter().all(|q| q.surface_energy_j_per_m2 == 0.0);
+        if batched {
+            const PARTICLES_PER_TASK: usize = 256;
+            force_n
+                .par_chunks_mut(PARTICLES_PER_TASK)
+                .zip(torque_nm.par_chunks_mut(PARTICLES_PER_TASK))
+                .enumerate()
+                .for_each(|(task, (force_out, torque_out))| {
+                    let first = task * PARTICLES_PER_TASK;
+                    let mut b = PairBatch::default();
+                    // particles [pending, i) have their contacts in the batch
+                    let mut pending = first;
+                    // evaluate the batch, then sum each pending particle's share in run order
+                    let flush = |b: &mut PairBatch,
+                                 upto: usize,
+                                 pending: &mut usize,
+                                 force_out: &mut [DVec3],
+                                 torque_out: &mut [DVec3]| {
+                        b.evaluate(dt);
+                        let mut l = 0;
+                        for q in *pending..upto {
+                            let mut force = mass[q] * g;
+                            let mut torque = DVec3::ZERO;
+                            while l < b.len && b.owner[l] as usize == q {
+                                let f = b.force_i(l);
+                                force += f;
+                                torque += b.torque_i(l);
+                                let k = b.pair[l] as usize;
+                                // SAFETY: pair k and its slot belong to particle q's run,
+                                // which only this task handles (see the scalar path)
+                                unsafe {
+                                    live.write(b.slot[l] as usize, 1);
+                                    j_side.write(
+                                        b.slot[l] as usize,
+                                        JSide {
+                                            force_i_n: f,
+                                            torque_j_nm: b.torque_j(l),
+                                        },
+                                    );
+                                    let h = history.get_mut(k);
+                                    *h = StoredHistory {
+                                        tangential_m: b.tangential(l),
+                                        touched: h.touched && b.overlap_m[l] > 0.0,
+                                    };
+                                }
+                                l += 1;
+                            }
+                            force_out[q - first] = force;
+                            torque_out[q - first] = torque;
+                        }
+                        b.len = 0;
+                        *pending = upto;
+                    };
+                    let count = force_out.len();
+                    for i in first..first + count {
+                        let [a, len] = i_run[i];
+                        if b.len + len as usize > LANES {
+                            flush(&mut b, i, &mut pending, force_out, torque_out);
+                        }
+                        if len as usize > LANES {
+                            // a crowded particle: one batch per LANES contacts would split its
+                            // sum, so evaluate it with the scalar law (same bits)
+                            let (f, t) = scalar_particle(i);
+                            force_out[i - first] = f;
+                            torque_out[i - first] = t;
+                            pending = i + 1;
+                            continue;
+                        }
+                        let (xi, vel_i, omg_i) = (pos[i], vel[i], omg[i]);
+                        let (ri, mi, mat_i) = (rad[i], mass[i], mat[i] as usize);
+                        for k in a as usize..(a + len) as usize {
+                            let j = pairs[k].j as usize;
+                            let slot = j_slot[k] as usize;
+                            // SAFETY: as in the scalar path
+                            let h = unsafe { history.get_mut(k) };
+                            let params = mats.pair(mat_i, mat[j] as usize);
+                            let d = xi - pos[j];
+                            let dist2 = d.length_squared();
+                            let rj = rad[j];
+                            let sum = ri + rj;
+                            if dist2 >= sum * sum {
+                                unsafe { live.write(slot, 0) };
+                                if h.is_active() {
+                                    *h = StoredHistory::default();
+                                }
+                                continue;
+                            }
+                            let dist = dist2.sqrt();
+                            let n = d * (1.0 / dist);
+                            let overlap = sum - dist;
+                            let vi = vel_i + omg_i.cross(-ri * n);
+                            let vj = vel[j] + omg[j].cross(rj * n);
+                            let mj = mass[j];
+                            let inv = 1.0 / (sum * (mi + mj));
+                            b.push(
+                                &BatchInput {
+                                    normal: n,
+                                    overlap_m: overlap,
+                                    effective_radius_m: ri * rj * (mi + mj) * inv,
+                                    effective_mass_kg: mi * mj * sum * inv,
+                                    relative_velocity_m_per_s: vi - vj,
+                                    lever_i_m: ri,
+                                    lever_j_m: rj,
+                                    rolling_lever_i_m: ri - 0.5 * overlap,
+                                    rolling_lever_j_m: rj - 0.5 * overlap,
+                                    omega_i_rad_per_s: omg_i,
+                                    omega_j_rad_per_s: omg[j],
+                                    spin_i_rad_per_s: spin[i],
+                                    spin_j_rad_per_s: spin[j],
+                                    spin_stop_i_nm_s: stop[i],
+                                    spin_stop_j_nm_s: stop[j],
+                                    tangential_m: h.tangential_m,
+                                },
+                                params,
+                                k as u32,
+                                slot as u32,
+                                i as u32,
+                            );
+                        }
+                    }
+                    flush(&mut b, first + count, &mut pending, force_out, torque_out);
+                });
         } else {
-            list.pairs
-                .par_iter()
-                .zip(list.pair_history.par_iter_mut())
-                .zip(self.pair_forces.par_iter_mut())
-                .zip(j_slot.par_iter())
-                .with_min_len(2048)
-                .for_each(|(((e, h), out), &slot)| pair(e, h, None, out, slot));
+            force_n
+                .par_iter_mut()
+                .zip(torque_nm.par_iter_mut())
+                .enumerate()
+                .with_min_len(256)
+                .for_each(|(i, (force_out, torque_out))| {
+                    let (f, t) = scalar_particle(i);
+                    *force_out = f;
+                    *torque_out = t;
+                });
         }
+        let pos = &self.particles.position_m;
+        let vel = &self.particles.velocity_m_per_s;
+        let omg = &self.particles.angular_velocity_rad_per_s;
+        let rad = &self.particles.radius_m;
+        let mass = &self.particles.mass_kg;
+        let inv_i = &self.particles.inv_inertia_per_kg_m2;
+        let mat = &self.particles.material;
+        let mats = &self.materials;
         let walls = &self.walls;
         let wall = |e: &WallEntry,
                     h: &mut StoredHistory,
@@ -637,10 +807,8 @@ impl Simulation {
     fn gather(&mut self, kick: bool) -> Result<()> {
         let p = &mut self.particles;
         let adj = &self.adjacency;
-        let pf = &self.pair_forces;
         let pjs = &self.pair_j_side;
         let wf = &self.wall_forces;
-        let g = self.config.gravity_m_per_s2;
         let half = if kick { 0.5 * self.dt_s } else { 0.0 };
         let vmax2 = self.config.max_speed_m_per_s * self.config.max_speed_m_per_s;
         let bad = AtomicBool::new(false);
@@ -654,17 +822,17 @@ impl Simulation {
             .enumerate()
             .with_min_len(1024)
             .for_each(|(k, (((((f, t), v), w), m), ii))| {
-                let mut force = *m * g;
-                let mut torque = DVec3::ZERO;
-                // fixed order: pairs as body i, pairs as body j, walls
-                let [a, n] = adj.i_run[k];
-                for c in &pf[a as usize..(a + n) as usize] {
-                    force += c.force_i_n;
-                    torque += c.torque_i_nm;
-                }
-                for c in &pjs[adj.j_start[k] as usize..adj.j_start[k + 1] as usize] {
-                    force -= c.force_i_n;
-                    torque += c.torque_j_nm;
+                // fixed order: weight + pairs as body i (summed by the contact
+                // stage), pairs as body j, walls
+                let mut force = *f;
+                let mut torque = *t;
+                let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
+                // an apart pair's side was not written (it would be zero)
+                for (c, &on) in pjs[s0..s1].iter().zip(&adj.j_live[s0..s1]) {
+                    if on != 0 {
+                        force -= c.force_i_n;
+                        torque += c.torque_j_nm;
+                    }
                 }
                 let [a, n] = adj.wall_run[k];
                 for c in &wf[a as usize..(a + n) as usize] {

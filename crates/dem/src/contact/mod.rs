@@ -2,6 +2,7 @@
 //! parameters + history → forces, torques and new history. The same law serves
 //! sphere–sphere and sphere–wall contacts (and later sphere–triangle).
 
+pub mod batch;
 pub mod hertz_mindlin;
 pub mod jkr;
 pub mod rolling;

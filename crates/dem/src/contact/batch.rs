@@ -1,0 +1,473 @@
+//! The common contact law — Hertz–Mindlin without cohesion plus EDEM's
+//! constant rolling torque — evaluated for a batch of touching contacts at a
+//! time, structure of arrays and branch-free, so the compiler can run several
+//! contacts per vector instruction. Every lane performs exactly the floating
+//! point operations of [`super::evaluate`] in the same order (selects instead
+//! of branches, no fused multiply–add), so the results are the same bits; a
+//! test checks this against the scalar law.
+
+use glam::DVec3;
+
+use crate::material::PairParameters;
+
+/// Contacts per batch.
+pub const LANES: usize = 64;
+
+/// Inputs and outputs of up to [`LANES`] contacts (structure of arrays).
+#[derive(Clone)]
+pub struct PairBatch {
+    pub len: usize,
+    // inputs: kinematics
+    pub normal: [[f64; LANES]; 3],
+    pub overlap_m: [f64; LANES],
+    pub effective_radius_m: [f64; LANES],
+    pub effective_mass_kg: [f64; LANES],
+    pub relative_velocity_m_per_s: [[f64; LANES]; 3],
+    pub lever_i_m: [f64; LANES],
+    pub lever_j_m: [f64; LANES],
+    pub rolling_lever_i_m: [f64; LANES],
+    pub rolling_lever_j_m: [f64; LANES],
+    pub omega_i: [[f64; LANES]; 3],
+    pub omega_j: [[f64; LANES]; 3],
+    pub spin_i: [f64; LANES],
+    pub spin_j: [f64; LANES],
+    pub spin_stop_i: [f64; LANES],
+    pub spin_stop_j: [f64; LANES],
+    /// Tangential history on entry, the new one on return.
+    pub tangential_m: [[f64; LANES]; 3],
+    // inputs: pair parameters
+    pub modulus_pa: [f64; LANES],
+    pub shear_modulus_pa: [f64; LANES],
+    pub damping_factor: [f64; LANES],
+    pub friction: [f64; LANES],
+    pub rolling_friction: [f64; LANES],
+    pub tangential_damping_ratio: [f64; LANES],
+    // outputs
+    pub force_i_n: [[f64; LANES]; 3],
+    pub torque_i_nm: [[f64; LANES]; 3],
+    pub torque_j_nm: [[f64; LANES]; 3],
+    // bookkeeping of the caller: pair index, j slot, owner particle
+    pub pair: [u32; LANES],
+    pub slot: [u32; LANES],
+    pub owner: [u32; LANES],
+}
+
+impl Default for PairBatch {
+    fn default() -> Self {
+        let z = [0.0; LANES];
+        let z3 = [z; 3];
+        PairBatch {
+            len: 0,
+            normal: z3,
+            overlap_m: z,
+            effective_radius_m: z,
+            effective_mass_kg: z,
+            relative_velocity_m_per_s: z3,
+            lever_i_m: z,
+            lever_j_m: z,
+            rolling_lever_i_m: z,
+            rolling_lever_j_m: z,
+            omega_i: z3,
+            omega_j: z3,
+            spin_i: z,
+            spin_j: z,
+            spin_stop_i: z,
+            spin_stop_j: z,
+            tangential_m: z3,
+            modulus_pa: z,
+            shear_modulus_pa: z,
+            damping_factor: z,
+            friction: z,
+            rolling_friction: z,
+            tangential_damping_ratio: z,
+            force_i_n: z3,
+            torque_i_nm: z3,
+            torque_j_nm: z3,
+            pair: [0; LANES],
+            slot: [0; LANES],
+            owner: [0; LANES],
+        }
+    }
+}
+
+/// One contact's inputs, as [`PairBatch::push`] takes them.
+#[derive(Clone, Copy, Debug)]
+pub struct BatchInput {
+    pub normal: DVec3,
+    pub overlap_m: f64,
+    pub effective_radius_m: f64,
+    pub effective_mass_kg: f64,
+    pub relative_velocity_m_per_s: DVec3,
+    pub lever_i_m: f64,
+    pub lever_j_m: f64,
+    pub rolling_lever_i_m: f64,
+    pub rolling_lever_j_m: f64,
+    pub omega_i_rad_per_s: DVec3,
+    pub omega_j_rad_per_s: DVec3,
+    pub spin_i_rad_per_s: f64,
+    pub spin_j_rad_per_s: f64,
+    pub spin_stop_i_nm_s: f64,
+    pub spin_stop_j_nm_s: f64,
+    pub tangential_m: DVec3,
+}
+
+impl PairBatch {
+    #[inline]
+    pub fn is_full(&self) -> bool {
+        self.len == LANES
+    }
+
+    /// Append one contact (the batch must not be full).
+    #[inline]
+    pub fn push(&mut self, c: &BatchInput, p: &PairParameters, pair: u32, slot: u32, owner: u32) {
+        let l = self.len;
+        assert!(l < LANES);
+        for (d, (n, (v, (wi, (wj, h))))) in [0, 1, 2].into_iter().zip(
+            c.normal.to_array().into_iter().zip(
+                c.relative_velocity_m_per_s.to_array().into_iter().zip(
+                    c.omega_i_rad_per_s.to_array().into_iter().zip(
+                        c.omega_j_rad_per_s
+                            .to_array()
+                            .into_iter()
+                            .zip(c.tangential_m.to_array()),
+                    ),
+                ),
+            ),
+        ) {
+            self.normal[d][l] = n;
+            self.relative_velocity_m_per_s[d][l] = v;
+            self.omega_i[d][l] = wi;
+            self.omega_j[d][l] = wj;
+            self.tangential_m[d][l] = h;
+        }
+        self.overlap_m[l] = c.overlap_m;
+        self.effective_radius_m[l] = c.effective_radius_m;
+        self.effective_mass_kg[l] = c.effective_mass_kg;
+        self.lever_i_m[l] = c.lever_i_m;
+        self.lever_j_m[l] = c.lever_j_m;
+        self.rolling_lever_i_m[l] = c.rolling_lever_i_m;
+        self.rolling_lever_j_m[l] = c.rolling_lever_j_m;
+        self.spin_i[l] = c.spin_i_rad_per_s;
+        self.spin_j[l] = c.spin_j_rad_per_s;
+        self.spin_stop_i[l] = c.spin_stop_i_nm_s;
+        self.spin_stop_j[l] = c.spin_stop_j_nm_s;
+        self.modulus_pa[l] = p.effective_modulus_pa;
+        self.shear_modulus_pa[l] = p.effective_shear_modulus_pa;
+        self.damping_factor[l] = p.damping_factor;
+        self.friction[l] = p.friction;
+        self.rolling_friction[l] = p.rolling_friction;
+        self.tangential_damping_ratio[l] = p.tangential_damping_ratio;
+        self.pair[l] = pair;
+        self.slot[l] = slot;
+        self.owner[l] = owner;
+        self.len = l + 1;
+    }
+
+    #[inline]
+    pub fn force_i(&self, l: usize) -> DVec3 {
+        DVec3::new(
+            self.force_i_n[0][l],
+            self.force_i_n[1][l],
+            self.force_i_n[2][l],
+        )
+    }
+
+    #[inline]
+    pub fn torque_i(&self, l: usize) -> DVec3 {
+        DVec3::new(
+            self.torque_i_nm[0][l],
+            self.torque_i_nm[1][l],
+            self.torque_i_nm[2][l],
+        )
+    }
+
+    #[inline]
+    pub fn torque_j(&self, l: usize) -> DVec3 {
+        DVec3::new(
+            self.torque_j_nm[0][l],
+            self.torque_j_nm[1][l],
+            self.torque_j_nm[2][l],
+        )
+    }
+
+    #[inline]
+    pub fn tangential(&self, l: usize) -> DVec3 {
+        DVec3::new(
+            self.tangential_m[0][l],
+            self.tangential_m[1][l],
+            self.tangential_m[2][l],
+        )
+    }
+
+    /// Evaluate the first `len` lanes (non-cohesive Hertz–Mindlin + constant
+    /// rolling torque); a lane with `overlap_m <= 0` gives zero force and history.
+    pub fn evaluate(&mut self, dt_s: f64) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2 (checked just above)
+                unsafe { self.evaluate_avx2(dt_s) };
+                return;
+            }
+        }
+        self.evaluate_generic(dt_s);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn evaluate_avx2(&mut self, dt_s: f64) {
+        self.evaluate_generic(dt_s);
+    }
+
+    #[inline(always)]
+    fn evaluate_generic(&mut self, dt_s: f64) {
+        let len = self.len.min(LANES);
+        let [nx, ny, nz] = &self.normal;
+        let [vx, vy, vz] = &self.relative_velocity_m_per_s;
+        let [wix, wiy, wiz] = &self.omega_i;
+        let [wjx, wjy, wjz] = &self.omega_j;
+        let [hx, hy, hz] = &mut self.tangential_m;
+        let [fx, fy, fz] = &mut self.force_i_n;
+        let [tix, tiy, tiz] = &mut self.torque_i_nm;
+        let [tjx, tjy, tjz] = &mut self.torque_j_nm;
+        for l in 0..len {
+            let (nx, ny, nz) = (nx[l], ny[l], nz[l]);
+            let (vx, vy, vz) = (vx[l], vy[l], vz[l]);
+            let overlap = self.overlap_m[l];
+            let e = self.modulus_pa[l];
+            // the scalar law's dot products: (x·x + y·y) + z·z
+            let v_dot_n = vx * nx + vy * ny + vz * nz;
+            let overlap_rate = -v_dot_n;
+            // Hertz normal force
+            let a = (self.effective_radius_m[l] * overlap).sqrt();
+            let elastic = 4.0 / 3.0 * e * a * overlap;
+            let stiffness = 2.0 * e * a;
+            let c = self.damping_factor[l] * (stiffness * self.effective_mass_kg[l]).sqrt();
+            let total = elastic + c * overlap_rate;
+            // tangential velocity and the history rotated into the contact plane
+            let (vtx, vty, vtz) = (vx - v_dot_n * nx, vy - v_dot_n * ny, vz - v_dot_n * nz);
+            let (ohx, ohy, ohz) = (hx[l], hy[l], hz[l]);
+            let len2 = ohx * ohx + ohy * ohy + ohz * ohz;
+            let h_dot_n = ohx * nx + ohy * ny + ohz * nz;
+            let (px, py, pz) = (ohx - h_dot_n * nx, ohy - h_dot_n * ny, ohz - h_dot_n * nz);
+            let p2 = px * px + py * py + pz * pz;
+            let scale = (len2 / p2).sqrt();
+            let (rhx, rhy, rhz) = if len2 == 0.0 {
+                (ohx, ohy, ohz)
+            } else if p2 == 0.0 {
+                (0.0, 0.0, 0.0)
+            } else {
+                (px * scale, py * scale, pz * scale)
+            };
+            // Mindlin spring, dashpot and Coulomb limit
+            let st = 8.0 * self.shear_modulus_pa[l] * a;
+            let damping = c * self.tangential_damping_ratio[l];
+            let (xix, xiy, xiz) = (rhx + vtx * dt_s, rhy + vty * dt_s, rhz + vtz * dt_s);
+            let (trx, try_, trz) = (
+                -st * xix - damping * vtx,
+                -st * xiy - damping * vty,
+                -st * xiz - damping * vtz,
+            );
+            let limit = self.friction[l] * elastic;
+            let t2 = trx * trx + try_ * try_ + trz * trz;
+            let sliding = t2 > limit * limit;
+            let degenerate = t2 == 0.0 || limit == 0.0;
+            let cap = limit / t2.sqrt();
+            let (cfx, cfy, cfz) = (trx * cap, try_ * cap, trz * cap);
+            let (chx, chy, chz) = if st > 0.0 {
+                (-cfx / st, -cfy / st, -cfz / st)
+            } else {
+                (0.0, 0.0, 0.0)
+            };
+            let (ftx, fty, ftz, nhx, nhy, nhz) = if !sliding {
+                (trx, try_, trz, xix, xiy, xiz)
+            } else if degenerate {
+                (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            } else {
+                (cfx, cfy, cfz, chx, chy, chz)
+            };
+            // force and the torques of the tangential force
+            let (ax, ay, az) = (
+                ny * ftz - fty * nz,
+                nz * ftx - ftz * nx,
+                nx * fty - ftx * ny,
+            );
+            let (li, lj) = (-self.lever_i_m[l], -self.lever_j_m[l]);
+            let (mut ix, mut iy, mut iz) = (li * ax, li * ay, li * az);
+            let (mut jx, mut jy, mut jz) = (lj * ax, lj * ay, lj * az);
+            // constant rolling torque on each body's own spin, bounded to stop it
+            let mur = self.rolling_friction[l];
+            let rolling = mur > 0.0;
+            let (wi, wj) = (self.spin_i[l], self.spin_j[l]);
+            let mag_i = (mur * elastic * self.rolling_lever_i_m[l]).min(self.spin_stop_i[l] * wi);
+            let si = -mag_i / wi;
+            let on_i = rolling && !(wi == 0.0 || elastic <= 0.0 || mur == 0.0);
+            let (rix, riy, riz) = if on_i {
+                (wix[l] * si, wiy[l] * si, wiz[l] * si)
+            } else {
+                (0.0, 0.0, 0.0)
+            };
+            let mag_j = (mur * elastic * self.rolling_lever_j_m[l]).min(self.spin_stop_j[l] * wj);
+            let sj = -mag_j / wj;
+            let on_j = rolling
+                && self.spin_stop_j[l] > 0.0
+                && !(wj == 0.0 || elastic <= 0.0 || mur == 0.0);
+            let (rjx, rjy, rjz) = if on_j {
+                (wjx[l] * sj, wjy[l] * sj, wjz[l] * sj)
+            } else {
+                (0.0, 0.0, 0.0)
+            };
+            if rolling {
+                ix += rix;
+                iy += riy;
+                iz += riz;
+            }
+            if rolling && self.spin_stop_j[l] > 0.0 {
+                jx += rjx;
+                jy += rjy;
+                jz += rjz;
+            }
+            let touching = overlap > 0.0;
+            let pick = |x: f64| if touching { x } else { 0.0 };
+            fx[l] = pick(total * nx + ftx);
+            fy[l] = pick(total * ny + fty);
+            fz[l] = pick(total * nz + ftz);
+            tix[l] = pick(ix);
+            tiy[l] = pick(iy);
+            tiz[l] = pick(iz);
+            tjx[l] = pick(jx);
+            tjy[l] = pick(jy);
+            tjz[l] = pick(jz);
+            hx[l] = pick(nhx);
+            hy[l] = pick(nhy);
+            hz[l] = pick(nhz);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::{evaluate, ContactHistory, ContactKinematics, ContactModels};
+    use crate::material::{mix, Interaction, Material};
+    use rand::{RngExt, SeedableRng};
+
+    fn vec3(rng: &mut rand_pcg::Pcg64, s: f64) -> DVec3 {
+        DVec3::new(
+            rng.random_range(-s..s),
+            rng.random_range(-s..s),
+            rng.random_range(-s..s),
+        )
+    }
+
+    /// Every lane gives the scalar law's bits, across sticking, sliding, zero
+    /// history, zero spin, walls (no j stop) and no rolling friction.
+    #[test]
+    fn batch_matches_the_scalar_law_bit_for_bit() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let m = Material::new("grain", 2500.0, 1e7, 0.3);
+        let params: Vec<PairParameters> = [0.0, 0.2]
+            .iter()
+            .flat_map(|&mur| {
+                [0.0, 0.4].map(|mu| {
+                    mix(
+                        &m,
+                        &m,
+                        &Interaction {
+                            restitution: 0.4,
+                            friction: mu,
+                            rolling_friction: mur,
+                            surface_energy_j_per_m2: 0.0,
+                        },
+                    )
+                })
+            })
+            .collect();
+        let models = ContactModels::default();
+        let dt = 3e-5;
+        let mut batch = PairBatch::default();
+        let mut expected = Vec::new();
+        for case in 0..20 * LANES {
+            let n = vec3(&mut rng, 1.0).normalize();
+            let overlap = if case % 17 == 0 {
+                -1e-6
+            } else {
+                rng.random_range(1e-7..1e-3)
+            };
+            let h = match case % 5 {
+                0 => DVec3::ZERO,
+                1 => n * 1e-5,
+                _ => vec3(&mut rng, 1e-7 * 30f64.powi((case % 4) as i32)),
+            };
+            let zero_spin = case % 7 == 0;
+            let wi = if zero_spin {
+                DVec3::ZERO
+            } else {
+                vec3(&mut rng, 5.0)
+            };
+            let wj = vec3(&mut rng, 5.0);
+            let k = ContactKinematics {
+                normal: n,
+                overlap_m: overlap,
+                effective_radius_m: 0.005,
+                effective_mass_kg: rng.random_range(1e-3..1e-2),
+                lever_i_m: 0.01,
+                lever_j_m: if case % 4 == 0 { 0.0 } else { 0.012 },
+                rolling_lever_i_m: 0.01 - 0.5 * overlap,
+                rolling_lever_j_m: 0.012 - 0.5 * overlap,
+                spin_stop_i_nm_s: rng.random_range(1e-9..1e-6),
+                spin_stop_j_nm_s: if case % 4 == 0 {
+                    0.0
+                } else {
+                    rng.random_range(1e-9..1e-6)
+                },
+                relative_velocity_m_per_s: vec3(&mut rng, 0.5),
+                omega_i_rad_per_s: wi,
+                omega_j_rad_per_s: wj,
+                spin_i_rad_per_s: wi.length(),
+                spin_j_rad_per_s: wj.length(),
+                rolling_inertia_kg_m2: 0.0,
+            };
+            let p = &params[case % params.len()];
+            let old = ContactHistory {
+                tangential_m: h,
+                ..Default::default()
+            };
+            expected.push(evaluate(p, &models, &k, &old, dt));
+            batch.push(
+                &BatchInput {
+                    normal: k.normal,
+                    overlap_m: k.overlap_m,
+                    effective_radius_m: k.effective_radius_m,
+                    effective_mass_kg: k.effective_mass_kg,
+                    relative_velocity_m_per_s: k.relative_velocity_m_per_s,
+                    lever_i_m: k.lever_i_m,
+                    lever_j_m: k.lever_j_m,
+                    rolling_lever_i_m: k.rolling_lever_i_m,
+                    rolling_lever_j_m: k.rolling_lever_j_m,
+                    omega_i_rad_per_s: k.omega_i_rad_per_s,
+                    omega_j_rad_per_s: k.omega_j_rad_per_s,
+                    spin_i_rad_per_s: k.spin_i_rad_per_s,
+                    spin_j_rad_per_s: k.spin_j_rad_per_s,
+                    spin_stop_i_nm_s: k.spin_stop_i_nm_s,
+                    spin_stop_j_nm_s: k.spin_stop_j_nm_s,
+                    tangential_m: h,
+                },
+                p,
+                case as u32,
+                0,
+                0,
+            );
+            if batch.is_full() {
+                batch.evaluate(dt);
+                for (l, (f, nh)) in expected.drain(..).enumerate() {
+                    assert_eq!(batch.force_i(l), f.force_i_n, "force, case {case} lane {l}");
+                    assert_eq!(batch.torque_i(l), f.torque_i_nm, "torque i, lane {l}");
+                    assert_eq!(batch.torque_j(l), f.torque_j_nm, "torque j, lane {l}");
+                    assert_eq!(batch.tangential(l), nh.tangential_m, "history, lane {l}");
+                }
+                batch.len = 0;
+            }
+        }
+    }
+}
