@@ -63,6 +63,28 @@ struct JSide {
     torque_j_nm: DVec3,
 }
 
+/// Pairs ahead whose body-j position the contact stage asks the cache for.
+const PREFETCH_AHEAD: usize = 6;
+
+/// Hint the cache to load the position of pair `k`'s body j (no-op past the end).
+#[inline(always)]
+fn prefetch(pos: &[DVec3], pairs: &[neighbor::PairEntry], k: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(e) = pairs.get(k) {
+        if let Some(x) = pos.get(e.j as usize) {
+            // SAFETY: a prefetch has no effect on memory; the pointer is valid anyway
+            unsafe {
+                std::arch::x86_64::_mm_prefetch(
+                    (x as *const DVec3).cast::<i8>(),
+                    std::arch::x86_64::_MM_HINT_T0,
+                )
+            };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (pos, pairs, k);
+}
+
 /// Element access to a buffer from parallel workers that touch disjoint
 /// elements (each contact's own history and j slot).
 #[derive(Clone, Copy)]
@@ -528,40 +550,32 @@ impl Simulation {
                     }
                     continue;
                 }
-                let dist = dist2.sqrt();
-                let n = d * (1.0 / dist);
-                let overlap = sum - dist;
-                let vi = vel_i + omg_i.cross(-ri * n);
-                let vj = vel[j] + omg[j].cross(rj * n);
                 let mj = mass[j];
-                let (rli, rlj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
-                let rolling_inertia = if epsd {
-                    let x = 1.0 / inv_i[i] + mi * rli * rli;
-                    let y = 1.0 / inv_i[j] + mj * rlj * rlj;
-                    x * y / (x + y)
-                } else {
-                    0.0
-                };
-                // one division for both R* and m*
-                let inv = 1.0 / (sum * (mi + mj));
-                let kin = ContactKinematics {
-                    normal: n,
-                    overlap_m: overlap,
-                    effective_radius_m: ri * rj * (mi + mj) * inv,
-                    effective_mass_kg: mi * mj * sum * inv,
-                    lever_i_m: ri,
-                    lever_j_m: rj,
-                    rolling_lever_i_m: rli,
-                    rolling_lever_j_m: rlj,
-                    spin_stop_i_nm_s: stop[i],
-                    spin_stop_j_nm_s: stop[j],
-                    relative_velocity_m_per_s: vi - vj,
+                // the same kinematics as the batched path
+                let mut kin = BatchInput {
+                    separation_m: d,
+                    distance2_m2: dist2,
+                    radius_i_m: ri,
+                    radius_j_m: rj,
+                    mass_i_kg: mi,
+                    mass_j_kg: mj,
+                    velocity_i_m_per_s: vel_i,
+                    velocity_j_m_per_s: vel[j],
                     omega_i_rad_per_s: omg_i,
                     omega_j_rad_per_s: omg[j],
                     spin_i_rad_per_s: spin[i],
                     spin_j_rad_per_s: spin[j],
-                    rolling_inertia_kg_m2: rolling_inertia,
-                };
+                    spin_stop_i_nm_s: stop[i],
+                    spin_stop_j_nm_s: stop[j],
+                    tangential_m: h.tangential_m,
+                }
+                .kinematics();
+                if epsd {
+                    let (rli, rlj) = (kin.rolling_lever_i_m, kin.rolling_lever_j_m);
+                    let x = 1.0 / inv_i[i] + mi * rli * rli;
+                    let y = 1.0 / inv_i[j] + mj * rlj * rlj;
+                    kin.rolling_inertia_kg_m2 = x * y / (x + y);
+                }
                 let old_roll = if epsd {
                     unsafe { *rolling_springs.get_mut(k) }
                 } else {
@@ -663,9 +677,9 @@ impl Simulation {
                         for k in a as usize..(a + len) as usize {
                             let j = pairs[k].j as usize;
                             let slot = j_slot[k] as usize;
+                            prefetch(pos, pairs, k + PREFETCH_AHEAD);
                             // SAFETY: as in the scalar path
                             let h = unsafe { history.get_mut(k) };
-                            let params = mats.pair(mat_i, mat[j] as usize);
                             let d = xi - pos[j];
                             let dist2 = d.length_squared();
                             let rj = rad[j];
@@ -677,24 +691,18 @@ impl Simulation {
                                 }
                                 continue;
                             }
-                            let dist = dist2.sqrt();
-                            let n = d * (1.0 / dist);
-                            let overlap = sum - dist;
-                            let vi = vel_i + omg_i.cross(-ri * n);
-                            let vj = vel[j] + omg[j].cross(rj * n);
-                            let mj = mass[j];
-                            let inv = 1.0 / (sum * (mi + mj));
+                            // no cohesion anywhere, so the pair parameters matter only when touching
+                            let params = mats.pair(mat_i, mat[j] as usize);
                             b.push(
                                 &BatchInput {
-                                    normal: n,
-                                    overlap_m: overlap,
-                                    effective_radius_m: ri * rj * (mi + mj) * inv,
-                                    effective_mass_kg: mi * mj * sum * inv,
-                                    relative_velocity_m_per_s: vi - vj,
-                                    lever_i_m: ri,
-                                    lever_j_m: rj,
-                                    rolling_lever_i_m: ri - 0.5 * overlap,
-                                    rolling_lever_j_m: rj - 0.5 * overlap,
+                                    separation_m: d,
+                                    distance2_m2: dist2,
+                                    radius_i_m: ri,
+                                    radius_j_m: rj,
+                                    mass_i_kg: mi,
+                                    mass_j_kg: mass[j],
+                                    velocity_i_m_per_s: vel_i,
+                                    velocity_j_m_per_s: vel[j],
                                     omega_i_rad_per_s: omg_i,
                                     omega_j_rad_per_s: omg[j],
                                     spin_i_rad_per_s: spin[i],

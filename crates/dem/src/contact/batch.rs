@@ -8,6 +8,7 @@
 
 use glam::DVec3;
 
+use super::ContactKinematics;
 use crate::material::PairParameters;
 
 /// Contacts per batch.
@@ -17,16 +18,15 @@ pub const LANES: usize = 64;
 #[derive(Clone)]
 pub struct PairBatch {
     pub len: usize,
-    // inputs: kinematics
-    pub normal: [[f64; LANES]; 3],
-    pub overlap_m: [f64; LANES],
-    pub effective_radius_m: [f64; LANES],
-    pub effective_mass_kg: [f64; LANES],
-    pub relative_velocity_m_per_s: [[f64; LANES]; 3],
-    pub lever_i_m: [f64; LANES],
-    pub lever_j_m: [f64; LANES],
-    pub rolling_lever_i_m: [f64; LANES],
-    pub rolling_lever_j_m: [f64; LANES],
+    // inputs: the two bodies (x_i − x_j, its squared length, radii, masses, velocities)
+    pub separation_m: [[f64; LANES]; 3],
+    pub distance2_m2: [f64; LANES],
+    pub radius_i_m: [f64; LANES],
+    pub radius_j_m: [f64; LANES],
+    pub mass_i_kg: [f64; LANES],
+    pub mass_j_kg: [f64; LANES],
+    pub velocity_i: [[f64; LANES]; 3],
+    pub velocity_j: [[f64; LANES]; 3],
     pub omega_i: [[f64; LANES]; 3],
     pub omega_j: [[f64; LANES]; 3],
     pub spin_i: [f64; LANES],
@@ -46,6 +46,8 @@ pub struct PairBatch {
     pub force_i_n: [[f64; LANES]; 3],
     pub torque_i_nm: [[f64; LANES]; 3],
     pub torque_j_nm: [[f64; LANES]; 3],
+    /// δ = R_i + R_j − distance, m (an output, for the caller's history rule).
+    pub overlap_m: [f64; LANES],
     // bookkeeping of the caller: pair index, j slot, owner particle
     pub pair: [u32; LANES],
     pub slot: [u32; LANES],
@@ -58,15 +60,15 @@ impl Default for PairBatch {
         let z3 = [z; 3];
         PairBatch {
             len: 0,
-            normal: z3,
+            separation_m: z3,
+            distance2_m2: z,
+            radius_i_m: z,
+            radius_j_m: z,
+            mass_i_kg: z,
+            mass_j_kg: z,
+            velocity_i: z3,
+            velocity_j: z3,
             overlap_m: z,
-            effective_radius_m: z,
-            effective_mass_kg: z,
-            relative_velocity_m_per_s: z3,
-            lever_i_m: z,
-            lever_j_m: z,
-            rolling_lever_i_m: z,
-            rolling_lever_j_m: z,
             omega_i: z3,
             omega_j: z3,
             spin_i: z,
@@ -90,18 +92,18 @@ impl Default for PairBatch {
     }
 }
 
-/// One contact's inputs, as [`PairBatch::push`] takes them.
+/// One sphere pair's state, as [`PairBatch::push`] takes it.
 #[derive(Clone, Copy, Debug)]
 pub struct BatchInput {
-    pub normal: DVec3,
-    pub overlap_m: f64,
-    pub effective_radius_m: f64,
-    pub effective_mass_kg: f64,
-    pub relative_velocity_m_per_s: DVec3,
-    pub lever_i_m: f64,
-    pub lever_j_m: f64,
-    pub rolling_lever_i_m: f64,
-    pub rolling_lever_j_m: f64,
+    /// x_i − x_j and its squared length (`length_squared`), m, m².
+    pub separation_m: DVec3,
+    pub distance2_m2: f64,
+    pub radius_i_m: f64,
+    pub radius_j_m: f64,
+    pub mass_i_kg: f64,
+    pub mass_j_kg: f64,
+    pub velocity_i_m_per_s: DVec3,
+    pub velocity_j_m_per_s: DVec3,
     pub omega_i_rad_per_s: DVec3,
     pub omega_j_rad_per_s: DVec3,
     pub spin_i_rad_per_s: f64,
@@ -109,6 +111,42 @@ pub struct BatchInput {
     pub spin_stop_i_nm_s: f64,
     pub spin_stop_j_nm_s: f64,
     pub tangential_m: DVec3,
+}
+
+impl BatchInput {
+    /// The contact kinematics of this pair (the scalar path's; the batch repeats
+    /// these operations lane by lane). Rolling inertia is left at 0.
+    #[inline]
+    pub fn kinematics(&self) -> ContactKinematics {
+        let (ri, rj) = (self.radius_i_m, self.radius_j_m);
+        let (mi, mj) = (self.mass_i_kg, self.mass_j_kg);
+        let sum = ri + rj;
+        let dist = self.distance2_m2.sqrt();
+        let n = self.separation_m * (1.0 / dist);
+        let overlap = sum - dist;
+        let vi = self.velocity_i_m_per_s + self.omega_i_rad_per_s.cross(-ri * n);
+        let vj = self.velocity_j_m_per_s + self.omega_j_rad_per_s.cross(rj * n);
+        // one division for both R* and m*
+        let inv = 1.0 / (sum * (mi + mj));
+        ContactKinematics {
+            normal: n,
+            overlap_m: overlap,
+            effective_radius_m: ri * rj * (mi + mj) * inv,
+            effective_mass_kg: mi * mj * sum * inv,
+            lever_i_m: ri,
+            lever_j_m: rj,
+            rolling_lever_i_m: ri - 0.5 * overlap,
+            rolling_lever_j_m: rj - 0.5 * overlap,
+            spin_stop_i_nm_s: self.spin_stop_i_nm_s,
+            spin_stop_j_nm_s: self.spin_stop_j_nm_s,
+            relative_velocity_m_per_s: vi - vj,
+            omega_i_rad_per_s: self.omega_i_rad_per_s,
+            omega_j_rad_per_s: self.omega_j_rad_per_s,
+            spin_i_rad_per_s: self.spin_i_rad_per_s,
+            spin_j_rad_per_s: self.spin_j_rad_per_s,
+            rolling_inertia_kg_m2: 0.0,
+        }
+    }
 }
 
 impl PairBatch {
@@ -122,31 +160,24 @@ impl PairBatch {
     pub fn push(&mut self, c: &BatchInput, p: &PairParameters, pair: u32, slot: u32, owner: u32) {
         let l = self.len;
         assert!(l < LANES);
-        for (d, (n, (v, (wi, (wj, h))))) in [0, 1, 2].into_iter().zip(
-            c.normal.to_array().into_iter().zip(
-                c.relative_velocity_m_per_s.to_array().into_iter().zip(
-                    c.omega_i_rad_per_s.to_array().into_iter().zip(
-                        c.omega_j_rad_per_s
-                            .to_array()
-                            .into_iter()
-                            .zip(c.tangential_m.to_array()),
-                    ),
-                ),
-            ),
-        ) {
-            self.normal[d][l] = n;
-            self.relative_velocity_m_per_s[d][l] = v;
-            self.omega_i[d][l] = wi;
-            self.omega_j[d][l] = wj;
-            self.tangential_m[d][l] = h;
+        let vectors = [
+            (&mut self.separation_m, c.separation_m),
+            (&mut self.velocity_i, c.velocity_i_m_per_s),
+            (&mut self.velocity_j, c.velocity_j_m_per_s),
+            (&mut self.omega_i, c.omega_i_rad_per_s),
+            (&mut self.omega_j, c.omega_j_rad_per_s),
+            (&mut self.tangential_m, c.tangential_m),
+        ];
+        for (dst, v) in vectors {
+            dst[0][l] = v.x;
+            dst[1][l] = v.y;
+            dst[2][l] = v.z;
         }
-        self.overlap_m[l] = c.overlap_m;
-        self.effective_radius_m[l] = c.effective_radius_m;
-        self.effective_mass_kg[l] = c.effective_mass_kg;
-        self.lever_i_m[l] = c.lever_i_m;
-        self.lever_j_m[l] = c.lever_j_m;
-        self.rolling_lever_i_m[l] = c.rolling_lever_i_m;
-        self.rolling_lever_j_m[l] = c.rolling_lever_j_m;
+        self.distance2_m2[l] = c.distance2_m2;
+        self.radius_i_m[l] = c.radius_i_m;
+        self.radius_j_m[l] = c.radius_j_m;
+        self.mass_i_kg[l] = c.mass_i_kg;
+        self.mass_j_kg[l] = c.mass_j_kg;
         self.spin_i[l] = c.spin_i_rad_per_s;
         self.spin_j[l] = c.spin_j_rad_per_s;
         self.spin_stop_i[l] = c.spin_stop_i_nm_s;
@@ -222,8 +253,9 @@ impl PairBatch {
     #[inline(always)]
     fn evaluate_generic(&mut self, dt_s: f64) {
         let len = self.len.min(LANES);
-        let [nx, ny, nz] = &self.normal;
-        let [vx, vy, vz] = &self.relative_velocity_m_per_s;
+        let [dx, dy, dz] = &self.separation_m;
+        let [vix, viy, viz] = &self.velocity_i;
+        let [vjx, vjy, vjz] = &self.velocity_j;
         let [wix, wiy, wiz] = &self.omega_i;
         let [wjx, wjy, wjz] = &self.omega_j;
         let [hx, hy, hz] = &mut self.tangential_m;
@@ -231,18 +263,44 @@ impl PairBatch {
         let [tix, tiy, tiz] = &mut self.torque_i_nm;
         let [tjx, tjy, tjz] = &mut self.torque_j_nm;
         for l in 0..len {
-            let (nx, ny, nz) = (nx[l], ny[l], nz[l]);
-            let (vx, vy, vz) = (vx[l], vy[l], vz[l]);
-            let overlap = self.overlap_m[l];
+            // kinematics, as the engine's scalar path computes them
+            let (ri, rj) = (self.radius_i_m[l], self.radius_j_m[l]);
+            let (mi, mj) = (self.mass_i_kg[l], self.mass_j_kg[l]);
+            let sum = ri + rj;
+            let dist = self.distance2_m2[l].sqrt();
+            let inv_dist = 1.0 / dist;
+            let (nx, ny, nz) = (dx[l] * inv_dist, dy[l] * inv_dist, dz[l] * inv_dist);
+            let overlap = sum - dist;
+            // v + ω × (∓R n), with glam's cross product
+            let (ax, ay, az) = (-ri * nx, -ri * ny, -ri * nz);
+            let (wx, wy, wz) = (wix[l], wiy[l], wiz[l]);
+            let vi = (
+                vix[l] + (wy * az - ay * wz),
+                viy[l] + (wz * ax - az * wx),
+                viz[l] + (wx * ay - ax * wy),
+            );
+            let (bx, by, bz) = (rj * nx, rj * ny, rj * nz);
+            let (wx, wy, wz) = (wjx[l], wjy[l], wjz[l]);
+            let vj = (
+                vjx[l] + (wy * bz - by * wz),
+                vjy[l] + (wz * bx - bz * wx),
+                vjz[l] + (wx * by - bx * wy),
+            );
+            let (vx, vy, vz) = (vi.0 - vj.0, vi.1 - vj.1, vi.2 - vj.2);
+            let inv = 1.0 / (sum * (mi + mj));
+            let effective_radius = ri * rj * (mi + mj) * inv;
+            let effective_mass = mi * mj * sum * inv;
+            let (rli, rlj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
+            self.overlap_m[l] = overlap;
             let e = self.modulus_pa[l];
             // the scalar law's dot products: (x·x + y·y) + z·z
             let v_dot_n = vx * nx + vy * ny + vz * nz;
             let overlap_rate = -v_dot_n;
             // Hertz normal force
-            let a = (self.effective_radius_m[l] * overlap).sqrt();
+            let a = (effective_radius * overlap).sqrt();
             let elastic = 4.0 / 3.0 * e * a * overlap;
             let stiffness = 2.0 * e * a;
-            let c = self.damping_factor[l] * (stiffness * self.effective_mass_kg[l]).sqrt();
+            let c = self.damping_factor[l] * (stiffness * effective_mass).sqrt();
             let total = elastic + c * overlap_rate;
             // tangential velocity and the history rotated into the contact plane
             let (vtx, vty, vtz) = (vx - v_dot_n * nx, vy - v_dot_n * ny, vz - v_dot_n * nz);
@@ -292,14 +350,14 @@ impl PairBatch {
                 nz * ftx - ftz * nx,
                 nx * fty - ftx * ny,
             );
-            let (li, lj) = (-self.lever_i_m[l], -self.lever_j_m[l]);
+            let (li, lj) = (-ri, -rj);
             let (mut ix, mut iy, mut iz) = (li * ax, li * ay, li * az);
             let (mut jx, mut jy, mut jz) = (lj * ax, lj * ay, lj * az);
             // constant rolling torque on each body's own spin, bounded to stop it
             let mur = self.rolling_friction[l];
             let rolling = mur > 0.0;
             let (wi, wj) = (self.spin_i[l], self.spin_j[l]);
-            let mag_i = (mur * elastic * self.rolling_lever_i_m[l]).min(self.spin_stop_i[l] * wi);
+            let mag_i = (mur * elastic * rli).min(self.spin_stop_i[l] * wi);
             let si = -mag_i / wi;
             let on_i = rolling && !(wi == 0.0 || elastic <= 0.0 || mur == 0.0);
             let (rix, riy, riz) = if on_i {
@@ -307,7 +365,7 @@ impl PairBatch {
             } else {
                 (0.0, 0.0, 0.0)
             };
-            let mag_j = (mur * elastic * self.rolling_lever_j_m[l]).min(self.spin_stop_j[l] * wj);
+            let mag_j = (mur * elastic * rlj).min(self.spin_stop_j[l] * wj);
             let sj = -mag_j / wj;
             let on_j = rolling
                 && self.spin_stop_j[l] > 0.0
@@ -348,7 +406,8 @@ impl PairBatch {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::{evaluate, ContactHistory, ContactKinematics, ContactModels};
+    use crate::contact::hertz_mindlin::{hertz_normal, mindlin_tangential, rotate_into_plane};
+    use crate::contact::{evaluate, ContactHistory, ContactModels};
     use crate::material::{mix, Interaction, Material};
     use rand::{RngExt, SeedableRng};
 
@@ -387,13 +446,16 @@ mod tests {
         let dt = 3e-5;
         let mut batch = PairBatch::default();
         let mut expected = Vec::new();
+        let (mut sliding, mut sticking) = (0, 0);
         for case in 0..20 * LANES {
             let n = vec3(&mut rng, 1.0).normalize();
+            let (ri, rj) = (0.01, if case % 3 == 0 { 0.01 } else { 0.007 });
             let overlap = if case % 17 == 0 {
                 -1e-6
             } else {
                 rng.random_range(1e-7..1e-3)
             };
+            let d = n * (ri + rj - overlap);
             let h = match case % 5 {
                 0 => DVec3::ZERO,
                 1 => n * 1e-5,
@@ -406,58 +468,59 @@ mod tests {
                 vec3(&mut rng, 5.0)
             };
             let wj = vec3(&mut rng, 5.0);
-            let k = ContactKinematics {
-                normal: n,
-                overlap_m: overlap,
-                effective_radius_m: 0.005,
-                effective_mass_kg: rng.random_range(1e-3..1e-2),
-                lever_i_m: 0.01,
-                lever_j_m: if case % 4 == 0 { 0.0 } else { 0.012 },
-                rolling_lever_i_m: 0.01 - 0.5 * overlap,
-                rolling_lever_j_m: 0.012 - 0.5 * overlap,
+            let input = BatchInput {
+                separation_m: d,
+                distance2_m2: d.length_squared(),
+                radius_i_m: ri,
+                radius_j_m: rj,
+                mass_i_kg: rng.random_range(1e-3..1e-2),
+                mass_j_kg: rng.random_range(1e-3..1e-2),
+                velocity_i_m_per_s: vec3(&mut rng, 0.5),
+                velocity_j_m_per_s: vec3(&mut rng, 0.5),
+                omega_i_rad_per_s: wi,
+                omega_j_rad_per_s: wj,
+                spin_i_rad_per_s: wi.length(),
+                spin_j_rad_per_s: wj.length(),
                 spin_stop_i_nm_s: rng.random_range(1e-9..1e-6),
                 spin_stop_j_nm_s: if case % 4 == 0 {
                     0.0
                 } else {
                     rng.random_range(1e-9..1e-6)
                 },
-                relative_velocity_m_per_s: vec3(&mut rng, 0.5),
-                omega_i_rad_per_s: wi,
-                omega_j_rad_per_s: wj,
-                spin_i_rad_per_s: wi.length(),
-                spin_j_rad_per_s: wj.length(),
-                rolling_inertia_kg_m2: 0.0,
+                tangential_m: h,
             };
+            let k = input.kinematics();
             let p = &params[case % params.len()];
+            if k.overlap_m > 0.0 && p.friction > 0.0 {
+                let v = k.relative_velocity_m_per_s;
+                let nf = hertz_normal(
+                    p,
+                    k.effective_radius_m,
+                    k.effective_mass_kg,
+                    k.overlap_m,
+                    -v.dot(k.normal),
+                );
+                let t = mindlin_tangential(
+                    p,
+                    nf.contact_radius_m,
+                    nf.damping_n_s_per_m,
+                    rotate_into_plane(h, k.normal),
+                    v - v.dot(k.normal) * k.normal,
+                    dt,
+                    nf.limit_n,
+                );
+                *(if t.sliding {
+                    &mut sliding
+                } else {
+                    &mut sticking
+                }) += 1;
+            }
             let old = ContactHistory {
                 tangential_m: h,
                 ..Default::default()
             };
             expected.push(evaluate(p, &models, &k, &old, dt));
-            batch.push(
-                &BatchInput {
-                    normal: k.normal,
-                    overlap_m: k.overlap_m,
-                    effective_radius_m: k.effective_radius_m,
-                    effective_mass_kg: k.effective_mass_kg,
-                    relative_velocity_m_per_s: k.relative_velocity_m_per_s,
-                    lever_i_m: k.lever_i_m,
-                    lever_j_m: k.lever_j_m,
-                    rolling_lever_i_m: k.rolling_lever_i_m,
-                    rolling_lever_j_m: k.rolling_lever_j_m,
-                    omega_i_rad_per_s: k.omega_i_rad_per_s,
-                    omega_j_rad_per_s: k.omega_j_rad_per_s,
-                    spin_i_rad_per_s: k.spin_i_rad_per_s,
-                    spin_j_rad_per_s: k.spin_j_rad_per_s,
-                    spin_stop_i_nm_s: k.spin_stop_i_nm_s,
-                    spin_stop_j_nm_s: k.spin_stop_j_nm_s,
-                    tangential_m: h,
-                },
-                p,
-                case as u32,
-                0,
-                0,
-            );
+            batch.push(&input, p, case as u32, 0, 0);
             if batch.is_full() {
                 batch.evaluate(dt);
                 for (l, (f, nh)) in expected.drain(..).enumerate() {
@@ -469,5 +532,10 @@ mod tests {
                 batch.len = 0;
             }
         }
+        // both branches of the Coulomb limit were exercised
+        assert!(
+            sliding > 50 && sticking > 50,
+            "{sliding} sliding, {sticking} sticking"
+        );
     }
 }
