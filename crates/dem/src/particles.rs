@@ -3,6 +3,7 @@
 //! body; clumps (rigid groups of spheres, no intra-body contacts) will share one.
 
 use glam::DVec3;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{DemError, Result};
@@ -61,8 +62,9 @@ pub struct ParticleStore {
     pub force_n: Vec<DVec3>,
     #[serde(skip)]
     pub torque_nm: Vec<DVec3>,
-    /// Sum of the EDEM rolling-torque magnitudes on a clump member this step
-    /// (its clump applies them once per body), N·m; unused for free spheres.
+    /// Sum of the EDEM rolling-torque magnitudes on a sphere this step, N·m: the
+    /// contact stage writes its body-i share, the gather adds the rest and
+    /// applies it to a free sphere; a clump member's sum goes to its clump.
     pub rolling_moment_nm: Vec<f64>,
 }
 
@@ -145,9 +147,17 @@ impl ParticleStore {
     /// Reorder all arrays by `order` (new index k takes old index order[k]);
     /// `scratch` keeps its capacity, so repeated sorts do not allocate.
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
-        fn apply<T: Copy>(v: &mut [T], order: &[u32], tmp: &mut Vec<T>) {
+        fn apply<T: Copy + Send + Sync>(v: &mut [T], order: &[u32], tmp: &mut Vec<T>) {
             tmp.clear();
-            tmp.extend(order.iter().map(|&o| v[o as usize]));
+            // the gather is the costly part (random reads); the indexed parallel
+            // extend writes in place into the kept capacity
+            let src = &*v;
+            tmp.par_extend(
+                order
+                    .par_iter()
+                    .with_min_len(4096)
+                    .map(|&o| src[o as usize]),
+            );
             v.copy_from_slice(tmp);
         }
         let s = scratch;

@@ -18,10 +18,11 @@ use serde::{Deserialize, Serialize};
 use geometry::ClumpTemplate;
 
 use crate::clump::{clump_members, ClumpBodies, ClumpSpec, NO_CLUMP};
+use crate::contact::batch::{BatchInput, PairBatch, LANES};
 use crate::contact::{self, ContactForces, ContactKinematics, ContactModels, StoredHistory};
 use crate::error::{DemError, Result};
 use crate::material::{MaterialTable, RollingModel};
-use crate::neighbor::{self, Adjacency, ContactList, NeighborScratch, PairEntry, WallEntry};
+use crate::neighbor::{self, Adjacency, ContactList, NeighborScratch, WallEntry};
 use crate::particles::{ParticleStore, SphereSpec};
 use crate::timestep;
 use crate::timing::{Stage, StageTimers};
@@ -68,40 +69,69 @@ impl Default for SimConfig {
     }
 }
 
-/// What a pair contact hands to body i, in pair order.
-#[derive(Clone, Copy, Debug, Default)]
-struct ISide {
-    force_i_n: DVec3,
-    torque_i_nm: DVec3,
-    /// EDEM rolling-torque magnitude on i (applied per body in the gather).
-    rolling_i_nm: f64,
-}
-
 /// What a pair contact hands to body j, stored in j order so the gather reads
 /// it sequentially.
 #[derive(Clone, Copy, Debug, Default)]
 struct JSide {
     force_i_n: DVec3,
     torque_j_nm: DVec3,
+    /// EDEM rolling-torque magnitude on j (applied per body in the gather).
     rolling_j_nm: f64,
 }
 
-/// Writes each pair's j side into its own slot of the j-ordered buffer from
-/// parallel workers.
+/// Pairs ahead whose body-j position the contact stage asks the cache for.
+const PREFETCH_AHEAD: usize = 6;
+
+/// Hint the cache to load the position of pair `k`'s body j (no-op past the end).
+#[inline(always)]
+fn prefetch(pos: &[DVec3], pairs: &[neighbor::PairEntry], k: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(e) = pairs.get(k) {
+        if let Some(x) = pos.get(e.j as usize) {
+            // SAFETY: a prefetch has no effect on memory; the pointer is valid anyway
+            unsafe {
+                std::arch::x86_64::_mm_prefetch(
+                    (x as *const DVec3).cast::<i8>(),
+                    std::arch::x86_64::_MM_HINT_T0,
+                )
+            };
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (pos, pairs, k);
+}
+
+/// Element access to a buffer from parallel workers that touch disjoint
+/// elements (each contact's own history and j slot).
 #[derive(Clone, Copy)]
-struct SlotWriter(*mut JSide, usize);
+struct Disjoint<T>(*mut T, usize);
 
-// SAFETY: the slots come from `Adjacency::j_slot`, a permutation of 0..len, so
-// every slot is written by exactly one contact and none is read meanwhile.
-unsafe impl Send for SlotWriter {}
-unsafe impl Sync for SlotWriter {}
+// SAFETY: users only touch elements no other worker touches (see each call).
+unsafe impl<T: Send> Send for Disjoint<T> {}
+unsafe impl<T: Send> Sync for Disjoint<T> {}
 
-impl SlotWriter {
+impl<T> Disjoint<T> {
+    fn new(v: &mut [T]) -> Self {
+        Disjoint(v.as_mut_ptr(), v.len())
+    }
+
+    /// # Safety
+    /// No other worker may access element `k` while the reference lives.
     #[inline]
-    fn write(self, slot: usize, value: JSide) {
-        assert!(slot < self.1);
-        // SAFETY: in bounds (checked) and written by one contact only (see above)
-        unsafe { self.0.add(slot).write(value) }
+    #[allow(clippy::mut_from_ref)]
+    unsafe fn get_mut(&self, k: usize) -> &mut T {
+        assert!(k < self.1);
+        // SAFETY: in bounds (checked); exclusive by the caller's contract
+        unsafe { &mut *self.0.add(k) }
+    }
+
+    /// # Safety
+    /// No other worker may access element `k` meanwhile.
+    #[inline]
+    unsafe fn write(&self, k: usize, value: T) {
+        assert!(k < self.1);
+        // SAFETY: in bounds (checked); exclusive by the caller's contract
+        unsafe { self.0.add(k).write(value) }
     }
 }
 
@@ -144,7 +174,6 @@ pub struct Simulation {
     pub(crate) extra_m: f64,
     adjacency: Adjacency,
     scratch: NeighborScratch,
-    pair_forces: Vec<ISide>,
     pair_j_side: Vec<JSide>,
     wall_forces: Vec<ContactForces>,
     /// Force, torque and EDEM rolling moment of the tools on each particle this
@@ -308,7 +337,6 @@ impl Simulation {
             overlap_warned: false,
             adjacency: Adjacency::default(),
             scratch: NeighborScratch::default(),
-            pair_forces: Vec::new(),
             pair_j_side: Vec::new(),
             wall_forces: Vec::new(),
             // per-particle tool buffers only when there are tools (56 B a particle)
@@ -318,7 +346,6 @@ impl Simulation {
         };
         // room for a dense packing (about 3.5 candidates per sphere in a half list)
         neighbor::reserve(&mut sim.contacts, &mut sim.scratch, 5 * n + 1024, n + 64);
-        sim.pair_forces.reserve(5 * n + 1024);
         sim.pair_j_side.reserve(5 * n + 1024);
         sim.adjacency.reserve(n, 5 * n + 1024);
         sim.rebuild_neighbors(true);
@@ -372,7 +399,6 @@ impl Simulation {
             overlap_warned: parts.overlap_warned,
             adjacency: Adjacency::default(),
             scratch: NeighborScratch::default(),
-            pair_forces: Vec::new(),
             pair_j_side: Vec::new(),
             wall_forces: Vec::new(),
             tool_force_n: Vec::new(),
@@ -391,8 +417,6 @@ impl Simulation {
             t.restore();
         }
         sim.adjacency.build(sim.particles.len(), &sim.contacts);
-        sim.pair_forces
-            .resize(sim.contacts.pairs.len(), ISide::default());
         sim.pair_j_side
             .resize(sim.contacts.pairs.len(), JSide::default());
         sim.wall_forces
@@ -437,8 +461,6 @@ impl Simulation {
                 .refresh_members(&self.particles.clump, &self.particles.id);
         }
         self.scan_tools(true);
-        self.pair_forces
-            .resize(self.contacts.pairs.len(), ISide::default());
         self.pair_j_side
             .resize(self.contacts.pairs.len(), JSide::default());
         self.wall_forces
@@ -547,112 +569,285 @@ impl Simulation {
     }
 
     fn compute_contact_forces(&mut self) {
-        let p = &self.particles;
         let mats = &self.materials;
         let models = self.config.models;
         let dt = self.dt_s;
+        let g = self.config.gravity_m_per_s2;
         let epsd = self.uses_rolling_springs();
-        let pos = &p.position_m;
-        let vel = &p.velocity_m_per_s;
-        let omg = &p.angular_velocity_rad_per_s;
-        let rad = &p.radius_m;
-        let mass = &p.mass_kg;
-        let inv_i = &p.inv_inertia_per_kg_m2;
-        let mat = &p.material;
-        let j_side = SlotWriter(self.pair_j_side.as_mut_ptr(), self.pair_j_side.len());
-        let j_slot = &self.adjacency.j_slot;
-        let pair = |e: &PairEntry,
-                    h: &mut StoredHistory,
-                    roll: Option<&mut DVec3>,
-                    out: &mut ISide,
-                    slot: u32| {
-            let (i, j) = (e.i as usize, e.j as usize);
-            let params = mats.pair(mat[i] as usize, mat[j] as usize);
-            let d = pos[i] - pos[j];
-            let dist2 = d.length_squared();
-            let (ri, rj) = (rad[i], rad[j]);
-            let sum = ri + rj;
-            if params.surface_energy_j_per_m2 == 0.0 && dist2 >= sum * sum {
-                *out = ISide::default();
-                j_side.write(slot as usize, JSide::default());
-                // most candidates are apart: write the history only if it holds something
-                if h.is_active() {
-                    *h = StoredHistory::default();
-                }
-                if let Some(r) = roll {
-                    *r = DVec3::ZERO;
-                }
-                return;
-            }
-            let dist = dist2.sqrt();
-            let n = d * (1.0 / dist);
-            let overlap = sum - dist;
-            let vi = vel[i] + omg[i].cross(-ri * n);
-            let vj = vel[j] + omg[j].cross(rj * n);
-            let (mi, mj) = (mass[i], mass[j]);
-            let (rli, rlj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
-            let rolling_inertia = if epsd {
-                let x = 1.0 / inv_i[i] + mi * rli * rli;
-                let y = 1.0 / inv_i[j] + mj * rlj * rlj;
-                x * y / (x + y)
+        let ParticleStore {
+            position_m: pos,
+            velocity_m_per_s: vel,
+            angular_velocity_rad_per_s: omg,
+            radius_m: rad,
+            mass_kg: mass,
+            inv_inertia_per_kg_m2: inv_i,
+            material: mat,
+            clump,
+            force_n,
+            torque_nm,
+            rolling_moment_nm,
+            ..
+        } = &mut self.particles;
+        let (pos, vel, omg, rad, mass, inv_i, mat, clump) =
+            (&*pos, &*vel, &*omg, &*rad, &*mass, &*inv_i, &*mat, &*clump);
+        // gravity acts once on a clump's body, not on its members
+        let weight = |i: usize| {
+            if clump[i] == NO_CLUMP {
+                mass[i] * g
             } else {
-                0.0
-            };
-            // one division for both R* and m*
-            let inv = 1.0 / (sum * (mi + mj));
-            let k = ContactKinematics {
-                normal: n,
-                overlap_m: overlap,
-                effective_radius_m: ri * rj * (mi + mj) * inv,
-                effective_mass_kg: mi * mj * sum * inv,
-                lever_i_m: ri,
-                lever_j_m: rj,
-                rolling_lever_i_m: rli,
-                rolling_lever_j_m: rlj,
-                relative_velocity_m_per_s: vi - vj,
-                omega_i_rad_per_s: omg[i],
-                omega_j_rad_per_s: omg[j],
-                rolling_inertia_kg_m2: rolling_inertia,
-            };
-            let old = h.with_rolling(roll.as_ref().map_or(DVec3::ZERO, |r| **r));
-            let (f, nh) = contact::evaluate(params, &models, &k, &old, dt);
-            j_side.write(
-                slot as usize,
-                JSide {
-                    force_i_n: f.force_i_n,
-                    torque_j_nm: f.torque_j_nm,
-                    rolling_j_nm: f.rolling_j_nm,
-                },
-            );
-            *out = ISide {
-                force_i_n: f.force_i_n,
-                torque_i_nm: f.torque_i_nm,
-                rolling_i_nm: f.rolling_i_nm,
-            };
-            *h = StoredHistory::from(&nh);
-            if let Some(r) = roll {
-                *r = nh.rolling_nm;
+                DVec3::ZERO
             }
         };
+        let Adjacency {
+            i_run,
+            j_slot,
+            j_live,
+            ..
+        } = &mut self.adjacency;
+        let (i_run, j_slot) = (&*i_run, &*j_slot);
         let list = &mut self.contacts;
-        if epsd {
-            list.pairs
-                .par_iter()
-                .zip(list.pair_history.par_iter_mut())
-                .zip(list.pair_rolling.par_iter_mut())
-                .zip(self.pair_forces.par_iter_mut())
-                .zip(j_slot.par_iter())
-                .with_min_len(2048)
-                .for_each(|((((e, h), r), out), &slot)| pair(e, h, Some(r), out, slot));
+        let pairs = &list.pairs;
+        assert!(
+            j_slot.len() == pairs.len()
+                && j_live.len() == pairs.len()
+                && list.pair_history.len() == pairs.len()
+                && self.pair_j_side.len() == pairs.len()
+                && (!epsd || list.pair_rolling.len() == pairs.len())
+        );
+        let j_side = Disjoint::new(&mut self.pair_j_side);
+        let live = Disjoint::new(j_live);
+        let history = Disjoint::new(&mut list.pair_history);
+        let rolling_springs = Disjoint::new(&mut list.pair_rolling);
+        let scalar_particle = |i: usize| {
+            let mut force = weight(i);
+            let mut torque = DVec3::ZERO;
+            let mut rolling = 0.0;
+            let [a, len] = i_run[i];
+            let (xi, vel_i, omg_i) = (pos[i], vel[i], omg[i]);
+            let (ri, mi, mat_i) = (rad[i], mass[i], mat[i] as usize);
+            for k in a as usize..(a + len) as usize {
+                let j = pairs[k].j as usize;
+                let slot = j_slot[k] as usize;
+                // SAFETY: the runs of `i_run` partition the pair list (checked when
+                // the adjacency is built) and `j_slot` is a permutation, so pair k
+                // and slot `slot` belong to this particle's run only.
+                let h = unsafe { history.get_mut(k) };
+                let params = mats.pair(mat_i, mat[j] as usize);
+                let d = xi - pos[j];
+                let dist2 = d.length_squared();
+                let rj = rad[j];
+                let sum = ri + rj;
+                if params.surface_energy_j_per_m2 == 0.0 && dist2 >= sum * sum {
+                    unsafe { live.write(slot, 0) };
+                    // most candidates are apart: write the history only if it holds something
+                    if h.is_active() {
+                        *h = StoredHistory::default();
+                    }
+                    if epsd {
+                        unsafe { rolling_springs.write(k, DVec3::ZERO) };
+                    }
+                    continue;
+                }
+                let mj = mass[j];
+                // the same kinematics as the batched path
+                let mut kin = BatchInput {
+                    separation_m: d,
+                    distance2_m2: dist2,
+                    radius_i_m: ri,
+                    radius_j_m: rj,
+                    mass_i_kg: mi,
+                    mass_j_kg: mj,
+                    velocity_i_m_per_s: vel_i,
+                    velocity_j_m_per_s: vel[j],
+                    omega_i_rad_per_s: omg_i,
+                    omega_j_rad_per_s: omg[j],
+                    tangential_m: h.tangential_m,
+                }
+                .kinematics();
+                if epsd {
+                    let (rli, rlj) = (kin.rolling_lever_i_m, kin.rolling_lever_j_m);
+                    let x = 1.0 / inv_i[i] + mi * rli * rli;
+                    let y = 1.0 / inv_i[j] + mj * rlj * rlj;
+                    kin.rolling_inertia_kg_m2 = x * y / (x + y);
+                }
+                let old_roll = if epsd {
+                    unsafe { *rolling_springs.get_mut(k) }
+                } else {
+                    DVec3::ZERO
+                };
+                let old = h.with_rolling(old_roll);
+                let (f, nh) = contact::evaluate(params, &models, &kin, &old, dt);
+                unsafe {
+                    live.write(slot, 1);
+                    j_side.write(
+                        slot,
+                        JSide {
+                            force_i_n: f.force_i_n,
+                            torque_j_nm: f.torque_j_nm,
+                            rolling_j_nm: f.rolling_j_nm,
+                        },
+                    )
+                };
+                force += f.force_i_n;
+                torque += f.torque_i_nm;
+                rolling += f.rolling_i_nm;
+                *h = StoredHistory::from(&nh);
+                if epsd {
+                    unsafe { rolling_springs.write(k, nh.rolling_nm) };
+                }
+            }
+            (force, torque, rolling)
+        };
+        // the common law (no cohesion, constant rolling torque) runs in batches
+        let batched = models.rolling == RollingModel::ConstantTorque
+            && mats.pairs.iter().all(|q| q.surface_energy_j_per_m2 == 0.0);
+        if batched {
+            const PARTICLES_PER_TASK: usize = 256;
+            force_n
+                .par_chunks_mut(PARTICLES_PER_TASK)
+                .zip(torque_nm.par_chunks_mut(PARTICLES_PER_TASK))
+                .zip(rolling_moment_nm.par_chunks_mut(PARTICLES_PER_TASK))
+                .enumerate()
+                .for_each(|(task, ((force_out, torque_out), rolling_out))| {
+                    let first = task * PARTICLES_PER_TASK;
+                    let mut b = PairBatch::default();
+                    // particles [pending, i) have their contacts in the batch
+                    let mut pending = first;
+                    // evaluate the batch, then sum each pending particle's share in run order
+                    let flush = |b: &mut PairBatch,
+                                 upto: usize,
+                                 pending: &mut usize,
+                                 force_out: &mut [DVec3],
+                                 torque_out: &mut [DVec3],
+                                 rolling_out: &mut [f64]| {
+                        b.evaluate(dt);
+                        let mut l = 0;
+                        for q in *pending..upto {
+                            let mut force = weight(q);
+                            let mut torque = DVec3::ZERO;
+                            let mut rolling = 0.0;
+                            while l < b.len && b.owner[l] as usize == q {
+                                let f = b.force_i(l);
+                                force += f;
+                                torque += b.torque_i(l);
+                                rolling += b.rolling_i(l);
+                                let k = b.pair[l] as usize;
+                                // SAFETY: pair k and its slot belong to particle q's run,
+                                // which only this task handles (see the scalar path)
+                                unsafe {
+                                    live.write(b.slot[l] as usize, 1);
+                                    j_side.write(
+                                        b.slot[l] as usize,
+                                        JSide {
+                                            force_i_n: f,
+                                            torque_j_nm: b.torque_j(l),
+                                            rolling_j_nm: b.rolling_j(l),
+                                        },
+                                    );
+                                    let h = history.get_mut(k);
+                                    *h = StoredHistory {
+                                        tangential_m: b.tangential(l),
+                                        touched: h.touched && b.overlap_m[l] > 0.0,
+                                    };
+                                }
+                                l += 1;
+                            }
+                            force_out[q - first] = force;
+                            torque_out[q - first] = torque;
+                            rolling_out[q - first] = rolling;
+                        }
+                        b.len = 0;
+                        *pending = upto;
+                    };
+                    let count = force_out.len();
+                    for i in first..first + count {
+                        let [a, len] = i_run[i];
+                        if b.len + len as usize > LANES {
+                            flush(&mut b, i, &mut pending, force_out, torque_out, rolling_out);
+                        }
+                        if len as usize > LANES {
+                            // a crowded particle: one batch per LANES contacts would split its
+                            // sum, so evaluate it with the scalar law (same bits)
+                            let (f, t, r) = scalar_particle(i);
+                            force_out[i - first] = f;
+                            torque_out[i - first] = t;
+                            rolling_out[i - first] = r;
+                            pending = i + 1;
+                            continue;
+                        }
+                        let (xi, vel_i, omg_i) = (pos[i], vel[i], omg[i]);
+                        let (ri, mi, mat_i) = (rad[i], mass[i], mat[i] as usize);
+                        for k in a as usize..(a + len) as usize {
+                            let j = pairs[k].j as usize;
+                            let slot = j_slot[k] as usize;
+                            prefetch(pos, pairs, k + PREFETCH_AHEAD);
+                            // SAFETY: as in the scalar path
+                            let h = unsafe { history.get_mut(k) };
+                            let d = xi - pos[j];
+                            let dist2 = d.length_squared();
+                            let rj = rad[j];
+                            let sum = ri + rj;
+                            if dist2 >= sum * sum {
+                                unsafe { live.write(slot, 0) };
+                                if h.is_active() {
+                                    *h = StoredHistory::default();
+                                }
+                                continue;
+                            }
+                            // no cohesion anywhere, so the pair parameters matter only when touching
+                            let params = mats.pair(mat_i, mat[j] as usize);
+                            b.push(
+                                &BatchInput {
+                                    separation_m: d,
+                                    distance2_m2: dist2,
+                                    radius_i_m: ri,
+                                    radius_j_m: rj,
+                                    mass_i_kg: mi,
+                                    mass_j_kg: mass[j],
+                                    velocity_i_m_per_s: vel_i,
+                                    velocity_j_m_per_s: vel[j],
+                                    omega_i_rad_per_s: omg_i,
+                                    omega_j_rad_per_s: omg[j],
+                                    tangential_m: h.tangential_m,
+                                },
+                                params,
+                                k as u32,
+                                slot as u32,
+                                i as u32,
+                            );
+                        }
+                    }
+                    flush(
+                        &mut b,
+                        first + count,
+                        &mut pending,
+                        force_out,
+                        torque_out,
+                        rolling_out,
+                    );
+                });
         } else {
-            list.pairs
-                .par_iter()
-                .zip(list.pair_history.par_iter_mut())
-                .zip(self.pair_forces.par_iter_mut())
-                .zip(j_slot.par_iter())
-                .with_min_len(2048)
-                .for_each(|(((e, h), out), &slot)| pair(e, h, None, out, slot));
+            force_n
+                .par_iter_mut()
+                .zip(torque_nm.par_iter_mut())
+                .zip(rolling_moment_nm.par_iter_mut())
+                .enumerate()
+                .with_min_len(256)
+                .for_each(|(i, ((force_out, torque_out), rolling_out))| {
+                    let (f, t, r) = scalar_particle(i);
+                    *force_out = f;
+                    *torque_out = t;
+                    *rolling_out = r;
+                });
         }
+        let pos = &self.particles.position_m;
+        let vel = &self.particles.velocity_m_per_s;
+        let omg = &self.particles.angular_velocity_rad_per_s;
+        let rad = &self.particles.radius_m;
+        let mass = &self.particles.mass_kg;
+        let inv_i = &self.particles.inv_inertia_per_kg_m2;
+        let mat = &self.particles.material;
+        let mats = &self.materials;
         let walls = &self.walls;
         let wall = |e: &WallEntry,
                     h: &mut StoredHistory,
@@ -719,16 +914,17 @@ impl Simulation {
         }
     }
 
-    /// Sum each particle's contacts in adjacency order, add gravity and EDEM's
-    /// rolling torque (per body, implicit in ω: `rolling::constant_torque_implicit`)
-    /// and (if `kick`) apply the second half-step; stops with the first unstable particle.
+    /// Finish each particle's sums in adjacency order (the contact stage left
+    /// weight + its body-i share in `force_n`/`torque_nm`/`rolling_moment_nm`):
+    /// pairs as body j, walls, tools; then EDEM's rolling torque per body,
+    /// implicit in ω (`rolling::constant_torque_implicit`; a clump member hands
+    /// its moment to its clump instead) and (if `kick`) the second half-step;
+    /// stops with the first unstable particle.
     fn gather(&mut self, kick: bool) -> Result<()> {
         let p = &mut self.particles;
         let adj = &self.adjacency;
-        let pf = &self.pair_forces;
         let pjs = &self.pair_j_side;
         let wf = &self.wall_forces;
-        let g = self.config.gravity_m_per_s2;
         let half = if kick { 0.5 * self.dt_s } else { 0.0 };
         // time until the next force evaluation sees the spin (EDEM rolling torque)
         let horizon = half + 0.5 * self.dt_s;
@@ -752,21 +948,19 @@ impl Simulation {
             .enumerate()
             .with_min_len(1024)
             .for_each(|(k, (((((((f, t), v), w), m), ii), c), moment))| {
-                // gravity acts once on a clump's body, not on its members
-                let mut force = if *c == NO_CLUMP { *m * g } else { DVec3::ZERO };
-                let mut torque = DVec3::ZERO;
-                let mut rolling = 0.0;
-                // fixed order: pairs as body i, pairs as body j, walls
-                let [a, n] = adj.i_run[k];
-                for c in &pf[a as usize..(a + n) as usize] {
-                    force += c.force_i_n;
-                    torque += c.torque_i_nm;
-                    rolling += c.rolling_i_nm;
-                }
-                for c in &pjs[adj.j_start[k] as usize..adj.j_start[k + 1] as usize] {
-                    force -= c.force_i_n;
-                    torque += c.torque_j_nm;
-                    rolling += c.rolling_j_nm;
+                // fixed order: weight + pairs as body i (summed by the contact
+                // stage), pairs as body j, walls, tools
+                let mut force = *f;
+                let mut torque = *t;
+                let mut rolling = *moment;
+                let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
+                // an apart pair's side was not written (it would be zero)
+                for (c, &on) in pjs[s0..s1].iter().zip(&adj.j_live[s0..s1]) {
+                    if on != 0 {
+                        force -= c.force_i_n;
+                        torque += c.torque_j_nm;
+                        rolling += c.rolling_j_nm;
+                    }
                 }
                 let [a, n] = adj.wall_run[k];
                 for c in &wf[a as usize..(a + n) as usize] {
@@ -783,10 +977,9 @@ impl Simulation {
                     torque += contact::rolling::constant_torque_implicit(
                         *w, torque, *ii, rolling, horizon,
                     );
-                } else {
-                    // a clump applies its members' rolling moments once, on the body
-                    *moment = rolling;
                 }
+                // a clump member hands its rolling moment to its clump
+                *moment = rolling;
                 *f = force;
                 *t = torque;
                 *v += force * (half / *m);

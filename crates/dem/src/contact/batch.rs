@@ -1,0 +1,509 @@
+//! The common contact law — Hertz–Mindlin without cohesion plus EDEM's
+//! constant rolling torque (its magnitudes) — evaluated for a batch of touching contacts at a
+//! time, structure of arrays and branch-free, so the compiler can run several
+//! contacts per vector instruction. Every lane performs exactly the floating
+//! point operations of [`super::evaluate`] in the same order (selects instead
+//! of branches, no fused multiply–add), so the results are the same bits; a
+//! test checks this against the scalar law.
+
+use glam::DVec3;
+
+use super::ContactKinematics;
+use crate::material::PairParameters;
+
+/// Contacts per batch.
+pub const LANES: usize = 64;
+
+/// Inputs and outputs of up to [`LANES`] contacts (structure of arrays).
+#[derive(Clone)]
+pub struct PairBatch {
+    pub len: usize,
+    // inputs: the two bodies (x_i − x_j, its squared length, radii, masses, velocities)
+    pub separation_m: [[f64; LANES]; 3],
+    pub distance2_m2: [f64; LANES],
+    pub radius_i_m: [f64; LANES],
+    pub radius_j_m: [f64; LANES],
+    pub mass_i_kg: [f64; LANES],
+    pub mass_j_kg: [f64; LANES],
+    pub velocity_i: [[f64; LANES]; 3],
+    pub velocity_j: [[f64; LANES]; 3],
+    pub omega_i: [[f64; LANES]; 3],
+    pub omega_j: [[f64; LANES]; 3],
+    /// Tangential history on entry, the new one on return.
+    pub tangential_m: [[f64; LANES]; 3],
+    // inputs: pair parameters
+    pub modulus_pa: [f64; LANES],
+    pub shear_modulus_pa: [f64; LANES],
+    pub damping_factor: [f64; LANES],
+    pub friction: [f64; LANES],
+    pub rolling_friction: [f64; LANES],
+    pub tangential_damping_ratio: [f64; LANES],
+    // outputs
+    pub force_i_n: [[f64; LANES]; 3],
+    pub torque_i_nm: [[f64; LANES]; 3],
+    pub torque_j_nm: [[f64; LANES]; 3],
+    /// Magnitudes μ_r F_n R of EDEM's rolling torque on i and j (applied per body
+    /// by the integrator), N·m.
+    pub rolling_i_nm: [f64; LANES],
+    pub rolling_j_nm: [f64; LANES],
+    /// δ = R_i + R_j − distance, m (an output, for the caller's history rule).
+    pub overlap_m: [f64; LANES],
+    // bookkeeping of the caller: pair index, j slot, owner particle
+    pub pair: [u32; LANES],
+    pub slot: [u32; LANES],
+    pub owner: [u32; LANES],
+}
+
+impl Default for PairBatch {
+    fn default() -> Self {
+        let z = [0.0; LANES];
+        let z3 = [z; 3];
+        PairBatch {
+            len: 0,
+            separation_m: z3,
+            distance2_m2: z,
+            radius_i_m: z,
+            radius_j_m: z,
+            mass_i_kg: z,
+            mass_j_kg: z,
+            velocity_i: z3,
+            velocity_j: z3,
+            overlap_m: z,
+            omega_i: z3,
+            omega_j: z3,
+            tangential_m: z3,
+            modulus_pa: z,
+            shear_modulus_pa: z,
+            damping_factor: z,
+            friction: z,
+            rolling_friction: z,
+            tangential_damping_ratio: z,
+            force_i_n: z3,
+            torque_i_nm: z3,
+            torque_j_nm: z3,
+            rolling_i_nm: z,
+            rolling_j_nm: z,
+            pair: [0; LANES],
+            slot: [0; LANES],
+            owner: [0; LANES],
+        }
+    }
+}
+
+/// One sphere pair's state, as [`PairBatch::push`] takes it.
+#[derive(Clone, Copy, Debug)]
+pub struct BatchInput {
+    /// x_i − x_j and its squared length (`length_squared`), m, m².
+    pub separation_m: DVec3,
+    pub distance2_m2: f64,
+    pub radius_i_m: f64,
+    pub radius_j_m: f64,
+    pub mass_i_kg: f64,
+    pub mass_j_kg: f64,
+    pub velocity_i_m_per_s: DVec3,
+    pub velocity_j_m_per_s: DVec3,
+    pub omega_i_rad_per_s: DVec3,
+    pub omega_j_rad_per_s: DVec3,
+    pub tangential_m: DVec3,
+}
+
+impl BatchInput {
+    /// The contact kinematics of this pair (the scalar path's; the batch repeats
+    /// these operations lane by lane). Rolling inertia is left at 0.
+    #[inline]
+    pub fn kinematics(&self) -> ContactKinematics {
+        let (ri, rj) = (self.radius_i_m, self.radius_j_m);
+        let (mi, mj) = (self.mass_i_kg, self.mass_j_kg);
+        let sum = ri + rj;
+        let dist = self.distance2_m2.sqrt();
+        let n = self.separation_m * (1.0 / dist);
+        let overlap = sum - dist;
+        let vi = self.velocity_i_m_per_s + self.omega_i_rad_per_s.cross(-ri * n);
+        let vj = self.velocity_j_m_per_s + self.omega_j_rad_per_s.cross(rj * n);
+        // one division for both R* and m*
+        let inv = 1.0 / (sum * (mi + mj));
+        ContactKinematics {
+            normal: n,
+            overlap_m: overlap,
+            effective_radius_m: ri * rj * (mi + mj) * inv,
+            effective_mass_kg: mi * mj * sum * inv,
+            lever_i_m: ri,
+            lever_j_m: rj,
+            rolling_lever_i_m: ri - 0.5 * overlap,
+            rolling_lever_j_m: rj - 0.5 * overlap,
+            relative_velocity_m_per_s: vi - vj,
+            omega_i_rad_per_s: self.omega_i_rad_per_s,
+            omega_j_rad_per_s: self.omega_j_rad_per_s,
+            rolling_inertia_kg_m2: 0.0,
+        }
+    }
+}
+
+impl PairBatch {
+    #[inline]
+    pub fn is_full(&self) -> bool {
+        self.len == LANES
+    }
+
+    /// Append one contact (the batch must not be full).
+    #[inline]
+    pub fn push(&mut self, c: &BatchInput, p: &PairParameters, pair: u32, slot: u32, owner: u32) {
+        let l = self.len;
+        assert!(l < LANES);
+        let vectors = [
+            (&mut self.separation_m, c.separation_m),
+            (&mut self.velocity_i, c.velocity_i_m_per_s),
+            (&mut self.velocity_j, c.velocity_j_m_per_s),
+            (&mut self.omega_i, c.omega_i_rad_per_s),
+            (&mut self.omega_j, c.omega_j_rad_per_s),
+            (&mut self.tangential_m, c.tangential_m),
+        ];
+        for (dst, v) in vectors {
+            dst[0][l] = v.x;
+            dst[1][l] = v.y;
+            dst[2][l] = v.z;
+        }
+        self.distance2_m2[l] = c.distance2_m2;
+        self.radius_i_m[l] = c.radius_i_m;
+        self.radius_j_m[l] = c.radius_j_m;
+        self.mass_i_kg[l] = c.mass_i_kg;
+        self.mass_j_kg[l] = c.mass_j_kg;
+        self.modulus_pa[l] = p.effective_modulus_pa;
+        self.shear_modulus_pa[l] = p.effective_shear_modulus_pa;
+        self.damping_factor[l] = p.damping_factor;
+        self.friction[l] = p.friction;
+        self.rolling_friction[l] = p.rolling_friction;
+        self.tangential_damping_ratio[l] = p.tangential_damping_ratio;
+        self.pair[l] = pair;
+        self.slot[l] = slot;
+        self.owner[l] = owner;
+        self.len = l + 1;
+    }
+
+    #[inline]
+    pub fn force_i(&self, l: usize) -> DVec3 {
+        DVec3::new(
+            self.force_i_n[0][l],
+            self.force_i_n[1][l],
+            self.force_i_n[2][l],
+        )
+    }
+
+    #[inline]
+    pub fn torque_i(&self, l: usize) -> DVec3 {
+        DVec3::new(
+            self.torque_i_nm[0][l],
+            self.torque_i_nm[1][l],
+            self.torque_i_nm[2][l],
+        )
+    }
+
+    #[inline]
+    pub fn torque_j(&self, l: usize) -> DVec3 {
+        DVec3::new(
+            self.torque_j_nm[0][l],
+            self.torque_j_nm[1][l],
+            self.torque_j_nm[2][l],
+        )
+    }
+
+    #[inline]
+    pub fn rolling_i(&self, l: usize) -> f64 {
+        self.rolling_i_nm[l]
+    }
+
+    #[inline]
+    pub fn rolling_j(&self, l: usize) -> f64 {
+        self.rolling_j_nm[l]
+    }
+
+    #[inline]
+    pub fn tangential(&self, l: usize) -> DVec3 {
+        DVec3::new(
+            self.tangential_m[0][l],
+            self.tangential_m[1][l],
+            self.tangential_m[2][l],
+        )
+    }
+
+    /// Evaluate the first `len` lanes (non-cohesive Hertz–Mindlin + constant
+    /// rolling torque); a lane with `overlap_m <= 0` gives zero force and history.
+    pub fn evaluate(&mut self, dt_s: f64) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2 (checked just above)
+                unsafe { self.evaluate_avx2(dt_s) };
+                return;
+            }
+        }
+        self.evaluate_generic(dt_s);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn evaluate_avx2(&mut self, dt_s: f64) {
+        self.evaluate_generic(dt_s);
+    }
+
+    #[inline(always)]
+    fn evaluate_generic(&mut self, dt_s: f64) {
+        let len = self.len.min(LANES);
+        let [dx, dy, dz] = &self.separation_m;
+        let [vix, viy, viz] = &self.velocity_i;
+        let [vjx, vjy, vjz] = &self.velocity_j;
+        let [wix, wiy, wiz] = &self.omega_i;
+        let [wjx, wjy, wjz] = &self.omega_j;
+        let [hx, hy, hz] = &mut self.tangential_m;
+        let [fx, fy, fz] = &mut self.force_i_n;
+        let [tix, tiy, tiz] = &mut self.torque_i_nm;
+        let [tjx, tjy, tjz] = &mut self.torque_j_nm;
+        for l in 0..len {
+            // kinematics, as the engine's scalar path computes them
+            let (ri, rj) = (self.radius_i_m[l], self.radius_j_m[l]);
+            let (mi, mj) = (self.mass_i_kg[l], self.mass_j_kg[l]);
+            let sum = ri + rj;
+            let dist = self.distance2_m2[l].sqrt();
+            let inv_dist = 1.0 / dist;
+            let (nx, ny, nz) = (dx[l] * inv_dist, dy[l] * inv_dist, dz[l] * inv_dist);
+            let overlap = sum - dist;
+            // v + ω × (∓R n), with glam's cross product
+            let (ax, ay, az) = (-ri * nx, -ri * ny, -ri * nz);
+            let (wx, wy, wz) = (wix[l], wiy[l], wiz[l]);
+            let vi = (
+                vix[l] + (wy * az - ay * wz),
+                viy[l] + (wz * ax - az * wx),
+                viz[l] + (wx * ay - ax * wy),
+            );
+            let (bx, by, bz) = (rj * nx, rj * ny, rj * nz);
+            let (wx, wy, wz) = (wjx[l], wjy[l], wjz[l]);
+            let vj = (
+                vjx[l] + (wy * bz - by * wz),
+                vjy[l] + (wz * bx - bz * wx),
+                vjz[l] + (wx * by - bx * wy),
+            );
+            let (vx, vy, vz) = (vi.0 - vj.0, vi.1 - vj.1, vi.2 - vj.2);
+            let inv = 1.0 / (sum * (mi + mj));
+            let effective_radius = ri * rj * (mi + mj) * inv;
+            let effective_mass = mi * mj * sum * inv;
+            let (rli, rlj) = (ri - 0.5 * overlap, rj - 0.5 * overlap);
+            self.overlap_m[l] = overlap;
+            let e = self.modulus_pa[l];
+            // the scalar law's dot products: (x·x + y·y) + z·z
+            let v_dot_n = vx * nx + vy * ny + vz * nz;
+            let overlap_rate = -v_dot_n;
+            // Hertz normal force
+            let a = (effective_radius * overlap).sqrt();
+            let elastic = 4.0 / 3.0 * e * a * overlap;
+            let stiffness = 2.0 * e * a;
+            let c = self.damping_factor[l] * (stiffness * effective_mass).sqrt();
+            let total = elastic + c * overlap_rate;
+            // tangential velocity and the history rotated into the contact plane
+            let (vtx, vty, vtz) = (vx - v_dot_n * nx, vy - v_dot_n * ny, vz - v_dot_n * nz);
+            let (ohx, ohy, ohz) = (hx[l], hy[l], hz[l]);
+            let len2 = ohx * ohx + ohy * ohy + ohz * ohz;
+            let h_dot_n = ohx * nx + ohy * ny + ohz * nz;
+            let (px, py, pz) = (ohx - h_dot_n * nx, ohy - h_dot_n * ny, ohz - h_dot_n * nz);
+            let p2 = px * px + py * py + pz * pz;
+            let scale = (len2 / p2).sqrt();
+            let (rhx, rhy, rhz) = if len2 == 0.0 {
+                (ohx, ohy, ohz)
+            } else if p2 == 0.0 {
+                (0.0, 0.0, 0.0)
+            } else {
+                (px * scale, py * scale, pz * scale)
+            };
+            // Mindlin spring, dashpot and Coulomb limit
+            let st = 8.0 * self.shear_modulus_pa[l] * a;
+            let damping = c * self.tangential_damping_ratio[l];
+            let (xix, xiy, xiz) = (rhx + vtx * dt_s, rhy + vty * dt_s, rhz + vtz * dt_s);
+            let (trx, try_, trz) = (
+                -st * xix - damping * vtx,
+                -st * xiy - damping * vty,
+                -st * xiz - damping * vtz,
+            );
+            let limit = self.friction[l] * elastic;
+            let t2 = trx * trx + try_ * try_ + trz * trz;
+            let sliding = t2 > limit * limit;
+            let degenerate = t2 == 0.0 || limit == 0.0;
+            let cap = limit / t2.sqrt();
+            let (cfx, cfy, cfz) = (trx * cap, try_ * cap, trz * cap);
+            let (chx, chy, chz) = if st > 0.0 {
+                (-cfx / st, -cfy / st, -cfz / st)
+            } else {
+                (0.0, 0.0, 0.0)
+            };
+            let (ftx, fty, ftz, nhx, nhy, nhz) = if !sliding {
+                (trx, try_, trz, xix, xiy, xiz)
+            } else if degenerate {
+                (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            } else {
+                (cfx, cfy, cfz, chx, chy, chz)
+            };
+            // force and the torques of the tangential force
+            let (ax, ay, az) = (
+                ny * ftz - fty * nz,
+                nz * ftx - ftz * nx,
+                nx * fty - ftx * ny,
+            );
+            let (li, lj) = (-ri, -rj);
+            // EDEM's rolling torque: only its magnitude here (the integrator
+            // applies the body's sum along its spin, implicitly)
+            let mur = self.rolling_friction[l];
+            let (mag_i, mag_j) = if elastic <= 0.0 {
+                (0.0, 0.0)
+            } else {
+                (mur * elastic * rli, mur * elastic * rlj)
+            };
+            let (ix, iy, iz) = (li * ax, li * ay, li * az);
+            let (jx, jy, jz) = (lj * ax, lj * ay, lj * az);
+            let touching = overlap > 0.0;
+            let pick = |x: f64| if touching { x } else { 0.0 };
+            fx[l] = pick(total * nx + ftx);
+            fy[l] = pick(total * ny + fty);
+            fz[l] = pick(total * nz + ftz);
+            tix[l] = pick(ix);
+            tiy[l] = pick(iy);
+            tiz[l] = pick(iz);
+            tjx[l] = pick(jx);
+            tjy[l] = pick(jy);
+            tjz[l] = pick(jz);
+            hx[l] = pick(nhx);
+            hy[l] = pick(nhy);
+            hz[l] = pick(nhz);
+            self.rolling_i_nm[l] = pick(mag_i);
+            self.rolling_j_nm[l] = pick(mag_j);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::hertz_mindlin::{hertz_normal, mindlin_tangential, rotate_into_plane};
+    use crate::contact::{evaluate, ContactHistory, ContactModels};
+    use crate::material::{mix, Interaction, Material};
+    use rand::{RngExt, SeedableRng};
+
+    fn vec3(rng: &mut rand_pcg::Pcg64, s: f64) -> DVec3 {
+        DVec3::new(
+            rng.random_range(-s..s),
+            rng.random_range(-s..s),
+            rng.random_range(-s..s),
+        )
+    }
+
+    /// Every lane gives the scalar law's bits, across sticking, sliding, zero
+    /// history, zero spin, walls (no j stop) and no rolling friction.
+    #[test]
+    fn batch_matches_the_scalar_law_bit_for_bit() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+        let m = Material::new("grain", 2500.0, 1e7, 0.3);
+        let params: Vec<PairParameters> = [0.0, 0.2]
+            .iter()
+            .flat_map(|&mur| {
+                [0.0, 0.4].map(|mu| {
+                    mix(
+                        &m,
+                        &m,
+                        &Interaction {
+                            restitution: 0.4,
+                            friction: mu,
+                            rolling_friction: mur,
+                            surface_energy_j_per_m2: 0.0,
+                        },
+                    )
+                })
+            })
+            .collect();
+        let models = ContactModels::default();
+        let dt = 3e-5;
+        let mut batch = PairBatch::default();
+        let mut expected = Vec::new();
+        let (mut sliding, mut sticking) = (0, 0);
+        for case in 0..20 * LANES {
+            let n = vec3(&mut rng, 1.0).normalize();
+            let (ri, rj) = (0.01, if case % 3 == 0 { 0.01 } else { 0.007 });
+            let overlap = if case % 17 == 0 {
+                -1e-6
+            } else {
+                rng.random_range(1e-7..1e-3)
+            };
+            let d = n * (ri + rj - overlap);
+            let h = match case % 5 {
+                0 => DVec3::ZERO,
+                1 => n * 1e-5,
+                _ => vec3(&mut rng, 1e-7 * 30f64.powi((case % 4) as i32)),
+            };
+            let zero_spin = case % 7 == 0;
+            let wi = if zero_spin {
+                DVec3::ZERO
+            } else {
+                vec3(&mut rng, 5.0)
+            };
+            let wj = vec3(&mut rng, 5.0);
+            let input = BatchInput {
+                separation_m: d,
+                distance2_m2: d.length_squared(),
+                radius_i_m: ri,
+                radius_j_m: rj,
+                mass_i_kg: rng.random_range(1e-3..1e-2),
+                mass_j_kg: rng.random_range(1e-3..1e-2),
+                velocity_i_m_per_s: vec3(&mut rng, 0.5),
+                velocity_j_m_per_s: vec3(&mut rng, 0.5),
+                omega_i_rad_per_s: wi,
+                omega_j_rad_per_s: wj,
+                tangential_m: h,
+            };
+            let k = input.kinematics();
+            let p = &params[case % params.len()];
+            if k.overlap_m > 0.0 && p.friction > 0.0 {
+                let v = k.relative_velocity_m_per_s;
+                let nf = hertz_normal(
+                    p,
+                    k.effective_radius_m,
+                    k.effective_mass_kg,
+                    k.overlap_m,
+                    -v.dot(k.normal),
+                );
+                let t = mindlin_tangential(
+                    p,
+                    nf.contact_radius_m,
+                    nf.damping_n_s_per_m,
+                    rotate_into_plane(h, k.normal),
+                    v - v.dot(k.normal) * k.normal,
+                    dt,
+                    nf.limit_n,
+                );
+                *(if t.sliding {
+                    &mut sliding
+                } else {
+                    &mut sticking
+                }) += 1;
+            }
+            let old = ContactHistory {
+                tangential_m: h,
+                ..Default::default()
+            };
+            expected.push(evaluate(p, &models, &k, &old, dt));
+            batch.push(&input, p, case as u32, 0, 0);
+            if batch.is_full() {
+                batch.evaluate(dt);
+                for (l, (f, nh)) in expected.drain(..).enumerate() {
+                    assert_eq!(batch.force_i(l), f.force_i_n, "force, case {case} lane {l}");
+                    assert_eq!(batch.torque_i(l), f.torque_i_nm, "torque i, lane {l}");
+                    assert_eq!(batch.torque_j(l), f.torque_j_nm, "torque j, lane {l}");
+                    assert_eq!(batch.tangential(l), nh.tangential_m, "history, lane {l}");
+                    assert_eq!(batch.rolling_i(l), f.rolling_i_nm, "rolling i, lane {l}");
+                    assert_eq!(batch.rolling_j(l), f.rolling_j_nm, "rolling j, lane {l}");
+                }
+                batch.len = 0;
+            }
+        }
+        // both branches of the Coulomb limit were exercised
+        assert!(
+            sliding > 50 && sticking > 50,
+            "{sliding} sliding, {sticking} sticking"
+        );
+    }
+}
