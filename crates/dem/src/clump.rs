@@ -242,21 +242,16 @@ pub(crate) fn clump_members(
                 format!("{} (no such template)", s.template),
             ));
         };
-        if s.material >= materials.len() {
-            return Err(DemError::invalid(
-                field("material"),
-                format!("{} (no such material)", s.material),
-            ));
-        }
-        for (name, v) in [
-            ("position_m", s.position_m),
-            ("velocity_m_per_s", s.velocity_m_per_s),
-            ("angular_velocity_rad_per_s", s.angular_velocity_rad_per_s),
-        ] {
-            if !v.is_finite() {
-                return Err(DemError::invalid(field(name), format!("{v} (not finite)")));
-            }
-        }
+        crate::particles::check_body_state(
+            &field,
+            [
+                s.position_m,
+                s.velocity_m_per_s,
+                s.angular_velocity_rad_per_s,
+            ],
+            s.material,
+            materials,
+        )?;
         if !s.orientation.is_finite() || (s.orientation.length() - 1.0).abs() > 1e-9 {
             return Err(DemError::invalid(
                 field("orientation"),

@@ -31,6 +31,32 @@ impl SphereSpec {
     }
 }
 
+/// Checks shared by spheres and clumps: finite position, velocity and angular
+/// velocity, an existing material; errors name the field via `field`.
+pub(crate) fn check_body_state(
+    field: &dyn Fn(&str) -> String,
+    [position, velocity, angular_velocity]: [DVec3; 3],
+    material: usize,
+    materials: &MaterialTable,
+) -> Result<()> {
+    for (name, v) in [
+        ("position_m", position),
+        ("velocity_m_per_s", velocity),
+        ("angular_velocity_rad_per_s", angular_velocity),
+    ] {
+        if !v.is_finite() {
+            return Err(DemError::invalid(field(name), format!("{v} (not finite)")));
+        }
+    }
+    if material >= materials.len() {
+        return Err(DemError::invalid(
+            field("material"),
+            format!("{material} (no such material)"),
+        ));
+    }
+    Ok(())
+}
+
 /// Reusable buffers of [`ParticleStore::permute`].
 #[derive(Clone, Debug, Default)]
 pub struct PermuteScratch {
@@ -87,21 +113,16 @@ impl ParticleStore {
                 format!("{} (must be positive)", s.radius_m),
             ));
         }
-        for (name, v) in [
-            ("position_m", s.position_m),
-            ("velocity_m_per_s", s.velocity_m_per_s),
-            ("angular_velocity_rad_per_s", s.angular_velocity_rad_per_s),
-        ] {
-            if !v.is_finite() {
-                return Err(DemError::invalid(field(name), format!("{v} (not finite)")));
-            }
-        }
-        if s.material >= materials.len() {
-            return Err(DemError::invalid(
-                field("material"),
-                format!("{} (no such material)", s.material),
-            ));
-        }
+        check_body_state(
+            &field,
+            [
+                s.position_m,
+                s.velocity_m_per_s,
+                s.angular_velocity_rad_per_s,
+            ],
+            s.material,
+            materials,
+        )?;
         let rho = materials.materials[s.material].density_kg_per_m3;
         let mass = rho * 4.0 / 3.0 * std::f64::consts::PI * s.radius_m.powi(3);
         let inertia = 0.4 * mass * s.radius_m * s.radius_m;

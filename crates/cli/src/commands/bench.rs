@@ -79,6 +79,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 /// Peak resident memory of this process (VmHWM), MiB.
+/// The stage timings table (with the caller's output time) on stderr.
+fn print_timings(sim: &dem::Simulation, output_s: f64) {
+    let mut t = sim.timers.clone();
+    t.totals[dem::timing::Stage::Output as usize] = std::time::Duration::from_secs_f64(output_s);
+    eprint!("{}", t.table());
+    eprintln!("neighbour rebuilds: {}", sim.rebuilds);
+}
+
 fn peak_rss_mib() -> f64 {
     std::fs::read_to_string("/proc/self/status")
         .ok()
@@ -247,11 +255,7 @@ fn settle_bench(a: SettleArgs) -> anyhow::Result<()> {
     let n = sim.particles.len();
     let ps = n as f64 * steps_done as f64 / wall_s;
     if a.timings {
-        let mut t = sim.timers.clone();
-        t.totals[dem::timing::Stage::Output as usize] =
-            std::time::Duration::from_secs_f64(output_s);
-        eprint!("{}", t.table());
-        eprintln!("neighbour rebuilds: {}", sim.rebuilds);
+        print_timings(&sim, output_s);
     }
     let stage = |s: dem::timing::Stage| sim.timers.seconds(s);
     use dem::timing::Stage;

@@ -389,11 +389,7 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         write_force_csv(p, &samples)?;
     }
     if a.timings {
-        let mut t = sim.timers.clone();
-        t.totals[dem::timing::Stage::Output as usize] =
-            std::time::Duration::from_secs_f64(output_s);
-        eprint!("{}", t.table());
-        eprintln!("neighbour rebuilds: {}", sim.rebuilds);
+        super::print_timings(&sim, output_s);
     }
     let win = window_mean(&samples, WINDOW_S.0, WINDOW_S.1);
     let mut stage_s = serde_json::Map::new();
