@@ -18,22 +18,10 @@ PEERS="${SOILBIN_PEERS:-$ROOT/../shared/peers}"
 PAIRS=${1:-${PAIRS:-3}}; NP=${2:-${NP:-1}}
 [ "$PAIRS" -ge 1 ] 2>/dev/null || { echo "PAIRS must be an integer >= 1" >&2; exit 2; }
 [ "$NP" -ge 1 ] 2>/dev/null || { echo "NP must be an integer >= 1" >&2; exit 2; }
-[ -f "$PEERS/run.sh" ] || { echo "peers scripts not found at $PEERS (set SOILBIN_PEERS)" >&2; exit 2; }
 [ -s "$PEERS/data/bed.data" ] || { echo "settled bed not found: $PEERS/data/bed.data" >&2; exit 2; }
-if ! command -v liggghts >/dev/null 2>&1; then
-  echo "installing liggghts ..." >&2
-  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq liggghts >/dev/null
-fi
-[ -x /usr/bin/time ] || DEBIAN_FRONTEND=noninteractive apt-get install -y -qq time >/dev/null
-if [ "$NP" -gt 1 ] && ! command -v mpirun >/dev/null 2>&1; then
-  echo "mpirun not found (LIGGGHTS with NP > 1 needs Open MPI)" >&2; exit 2
-fi
-
-WORK=$(mktemp -d "${TMPDIR:-/tmp}/soilbin-compare-blade.XXXXXX")
-export WORK RESULTS="$WORK/results.csv"
-echo "work dir: $WORK" >&2
-(cd "$ROOT" && cargo build --release -p soilbin >&2)
-BIN="${CARGO_TARGET_DIR:-$ROOT/target}/release/soilbin"
+WORK_PREFIX=soilbin-compare-blade
+# shellcheck source=bench/peers-common.sh
+source "$ROOT/bench/peers-common.sh"
 SB_STEPS=()
 [ -n "${STEPS:-}" ] && SB_STEPS=(--steps "$STEPS")
 # fail before the first LIGGGHTS run if soilbin cannot set the case up

@@ -21,21 +21,9 @@ case $SIZE in
   *) echo "SIZE must be 20k|100k|400k" >&2; exit 2 ;;
 esac
 [ "$PAIRS" -ge 1 ] || { echo "PAIRS must be >= 1" >&2; exit 2; }
-[ -f "$PEERS/run.sh" ] || { echo "peers scripts not found at $PEERS (set SOILBIN_PEERS)" >&2; exit 2; }
-if ! command -v liggghts >/dev/null 2>&1; then
-  echo "installing liggghts ..." >&2
-  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq liggghts >/dev/null
-fi
-[ -x /usr/bin/time ] || DEBIAN_FRONTEND=noninteractive apt-get install -y -qq time >/dev/null
-if [ "$NP" -gt 1 ] && ! command -v mpirun >/dev/null 2>&1; then
-  echo "mpirun not found (LIGGGHTS with NP > 1 needs Open MPI)" >&2; exit 2
-fi
-
-WORK=$(mktemp -d "${TMPDIR:-/tmp}/soilbin-compare.XXXXXX")
-export WORK RESULTS="$WORK/results.csv"
-echo "work dir: $WORK" >&2
-(cd "$ROOT" && cargo build --release -p soilbin >&2)
-BIN="${CARGO_TARGET_DIR:-$ROOT/target}/release/soilbin"
+WORK_PREFIX=soilbin-compare
+# shellcheck source=bench/peers-common.sh
+source "$ROOT/bench/peers-common.sh"
 DATA="$WORK/data/lattice_${NX}x${NY}x25.data"
 SB_STEPS=()
 [ -n "${STEPS:-}" ] && SB_STEPS=(--steps "$STEPS")
