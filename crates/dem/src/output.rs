@@ -109,7 +109,7 @@ impl VtkSeries {
             );
             geometry::write_vtu_mesh(
                 &mut w,
-                &tool.mesh,
+                tool.mesh(),
                 tool.pose.position_m,
                 tool.pose.orientation,
                 &[],

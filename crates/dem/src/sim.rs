@@ -277,7 +277,7 @@ impl Simulation {
         for spec in tool_specs {
             let t = Tool::new(spec, &materials)?;
             check_tool_in_domain(&t, &walls)?;
-            for w in t.mesh.warnings() {
+            for w in t.mesh().warnings() {
                 mesh_warnings.push(format!("tool '{}': {w}", t.name));
             }
             tools.push(t);
@@ -413,9 +413,6 @@ impl Simulation {
         }
         sim.clumps
             .refresh_members(&sim.particles.clump, &sim.particles.id);
-        for t in &mut sim.tools {
-            t.restore();
-        }
         sim.adjacency.build(sim.particles.len(), &sim.contacts);
         sim.pair_j_side
             .resize(sim.contacts.pairs.len(), JSide::default());

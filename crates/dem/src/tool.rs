@@ -21,6 +21,7 @@
 //! rebuild reference on both sides), so every contact that can act is found.
 
 use std::cell::RefCell;
+use std::sync::Arc;
 
 use glam::{DQuat, DVec3};
 use rayon::prelude::*;
@@ -170,7 +171,10 @@ pub struct ToolHistory {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Tool {
     pub name: String,
-    pub mesh: TriangleMesh,
+    /// The mesh (local frame) with its BVH and smooth patches; a checkpoint
+    /// stores the mesh only and rebuilds the rest (the mesh is held once).
+    #[serde(with = "collider_as_mesh")]
+    collider: Arc<MeshCollider>,
     pub material: usize,
     pub pose: Pose,
     pub reference_point_local_m: DVec3,
@@ -188,8 +192,6 @@ pub struct Tool {
     pub(crate) scan_pose: Pose,
     /// Candidate particle indices (valid until the next store permutation).
     pub(crate) candidates: Vec<u32>,
-    #[serde(skip)]
-    pub(crate) collider: Option<std::sync::Arc<MeshCollider>>,
     #[serde(skip)]
     slots: Vec<CandidateSlot>,
     #[serde(skip)]
@@ -262,8 +264,7 @@ impl Tool {
             .fold(0.0, f64::max);
         let mut tool = Tool {
             name: spec.name,
-            collider: Some(std::sync::Arc::new(MeshCollider::new(spec.mesh.clone()))),
-            mesh: spec.mesh,
+            collider: Arc::new(MeshCollider::new(spec.mesh)),
             material: spec.material,
             pose: spec.pose,
             reference_point_local_m: spec.reference_point_local_m,
@@ -281,19 +282,19 @@ impl Tool {
             scan_mask: Vec::new(),
             reach_radius_m,
         };
-        tool.part_loads = vec![ToolLoad::default(); tool.mesh.part_names().len().max(1)];
+        tool.part_loads = vec![ToolLoad::default(); tool.mesh().part_names().len().max(1)];
         tool.validate_schedule()?;
         tool.refresh_velocity();
         Ok(tool)
     }
 
-    /// After a checkpoint load: rebuild what is not saved.
-    pub(crate) fn restore(&mut self) {
-        self.collider = Some(std::sync::Arc::new(MeshCollider::new(self.mesh.clone())));
+    pub fn collider(&self) -> &MeshCollider {
+        &self.collider
     }
 
-    pub fn collider(&self) -> &MeshCollider {
-        self.collider.as_ref().expect("collider built at creation")
+    /// The mesh in its local frame.
+    pub fn mesh(&self) -> &TriangleMesh {
+        self.collider.mesh()
     }
 
     /// Reference point in the world frame now, m.
@@ -303,7 +304,7 @@ impl Tool {
 
     /// Names of the mesh parts (the order of [`Tool::part_loads`]).
     pub fn part_names(&self) -> &[String] {
-        self.mesh.part_names()
+        self.mesh().part_names()
     }
 
     /// Whether the schedule has run out (the tool stands still).
@@ -313,7 +314,7 @@ impl Tool {
 
     /// World-frame bounding box of the mesh now.
     pub fn world_bounds(&self) -> (DVec3, DVec3) {
-        bounds_at(&self.mesh, &self.pose)
+        bounds_at(self.mesh(), &self.pose)
     }
 
     /// Time left in segment `k` from the current pose (`None` = never ends).
@@ -524,14 +525,19 @@ impl Tool {
         applied_torque_nm: &mut [DVec3],
         applied_rolling_nm: &mut [f64],
     ) {
-        let collider = self.collider.clone().expect("collider built");
+        let collider = self.collider.clone();
         let mut slots = std::mem::take(&mut self.slots);
         slots.resize(self.candidates.len(), CandidateSlot::default());
         let tool_mat = self.material;
         let pose = self.pose;
         let p = particles;
         let history = &self.history;
-        let me = &*self;
+        // the tool's rigid motion, once per pass (velocity_at's terms)
+        let reference = self.reference_point_m();
+        let (v_ref, w_tool) = (
+            self.linear_velocity_m_per_s,
+            self.angular_velocity_rad_per_s,
+        );
         let epsd = matches!(
             models.rolling,
             crate::material::RollingModel::ElasticPlastic { .. }
@@ -571,7 +577,7 @@ impl Tool {
                             rolling_lever_j_m: 0.0,
                             relative_velocity_m_per_s: p.velocity_m_per_s[i]
                                 + p.angular_velocity_rad_per_s[i].cross(-ri * n)
-                                - me.velocity_at(point),
+                                - (v_ref + w_tool.cross(point - reference)),
                             omega_i_rad_per_s: p.angular_velocity_rad_per_s[i],
                             omega_j_rad_per_s: DVec3::ZERO,
                             rolling_inertia_kg_m2: if epsd {
@@ -599,7 +605,6 @@ impl Tool {
                 });
             });
         // sequential, in candidate order: loads, applied forces, next history
-        let reference = self.reference_point_m();
         let mut load = ToolLoad::default();
         for l in &mut self.part_loads {
             *l = ToolLoad::default();
@@ -644,6 +649,22 @@ impl Tool {
     }
 }
 
+/// Serde for the tool's collider: written as its mesh, rebuilt on reading.
+mod collider_as_mesh {
+    use std::sync::Arc;
+
+    use geometry::{MeshCollider, TriangleMesh};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(c: &Arc<MeshCollider>, s: S) -> Result<S::Ok, S::Error> {
+        c.mesh().serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Arc<MeshCollider>, D::Error> {
+        Ok(Arc::new(MeshCollider::new(TriangleMesh::deserialize(d)?)))
+    }
+}
+
 /// World bounding box of `mesh` at `pose`.
 pub fn bounds_at(mesh: &TriangleMesh, pose: &Pose) -> (DVec3, DVec3) {
     let mut lo = DVec3::splat(f64::INFINITY);
@@ -662,7 +683,7 @@ pub(crate) fn check_tool_in_domain(tool: &Tool, walls: &[Wall]) -> Result<()> {
     for (k, pose) in tool.waypoints().iter().enumerate() {
         for w in walls {
             let inside = tool
-                .mesh
+                .mesh()
                 .vertices()
                 .iter()
                 .any(|v| w.distance_m(pose.to_world(*v)) > 0.0);
