@@ -1017,6 +1017,11 @@ impl Simulation {
         }
     }
 
+    /// Sphere–sphere pairs in the neighbour list now (touching or within the skin).
+    pub fn pair_candidates(&self) -> usize {
+        self.contacts.pairs.len()
+    }
+
     /// Sphere–sphere contacts with positive overlap now.
     pub fn pair_contacts_touching(&self) -> usize {
         let p = &self.particles;

@@ -273,6 +273,7 @@ fn settle_bench(a: SettleArgs) -> anyhow::Result<()> {
         "setup_s": setup_s,
         "particle_steps_per_s": ps,
         "contacts_end": sim.pair_contacts_touching(),
+        "pair_candidates_end": sim.pair_candidates(),
         "wall_contacts_end": sim.wall_contacts_touching(),
         "kinetic_energy_end_j": sim.kinetic_energy_j(),
         "peak_rss_mib": peak_rss_mib(),
