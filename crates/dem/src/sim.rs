@@ -18,7 +18,7 @@ use serde::{Deserialize, Serialize};
 use geometry::ClumpTemplate;
 
 use crate::clump::{clump_members, ClumpBodies, ClumpSpec, NO_CLUMP};
-use crate::contact::batch::{BatchInput, PairBatch, LANES};
+use crate::contact::batch::{BatchInput, BatchRolling, PairBatch, LANES};
 use crate::contact::{self, ContactForces, ContactKinematics, ContactModels, StoredHistory};
 use crate::error::{DemError, Result};
 use crate::material::{MaterialTable, RollingModel};
@@ -695,10 +695,8 @@ impl Simulation {
             }
             (force, torque, rolling)
         };
-        // the common law (no cohesion, constant rolling torque) runs in batches
-        let batched = models.rolling == RollingModel::ConstantTorque
-            && mats.pairs.iter().all(|q| q.surface_energy_j_per_m2 == 0.0);
-        if batched {
+        // the common laws (no cohesion, EDEM's or LIGGGHTS' constant rolling torque) run in batches
+        if let Some(rolling_law) = BatchRolling::for_models(&models, mats) {
             const PARTICLES_PER_TASK: usize = 256;
             force_n
                 .par_chunks_mut(PARTICLES_PER_TASK)
@@ -717,7 +715,7 @@ impl Simulation {
                                  force_out: &mut [DVec3],
                                  torque_out: &mut [DVec3],
                                  rolling_out: &mut [f64]| {
-                        b.evaluate(dt);
+                        b.evaluate(dt, rolling_law);
                         let mut l = 0;
                         for q in *pending..upto {
                             let mut force = weight(q);

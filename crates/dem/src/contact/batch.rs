@@ -1,15 +1,48 @@
-//! The common contact law — Hertz–Mindlin without cohesion plus EDEM's
-//! constant rolling torque (its magnitudes) — evaluated for a batch of touching contacts at a
-//! time, structure of arrays and branch-free, so the compiler can run several
-//! contacts per vector instruction. Every lane performs exactly the floating
-//! point operations of [`super::evaluate`] in the same order (selects instead
-//! of branches, no fused multiply–add), so the results are the same bits; a
-//! test checks this against the scalar law.
+//! The common non-cohesive contact laws — Hertz–Mindlin without cohesion plus
+//! either EDEM's constant rolling torque (its magnitudes, [`BatchRolling::Edem`])
+//! or LIGGGHTS' relative-spin constant torque ([`BatchRolling::Relative`]) —
+//! evaluated for a batch of touching contacts at a time, structure of arrays and
+//! branch-free, so the compiler can run several contacts per vector
+//! instruction. Every lane performs exactly the floating point operations of
+//! [`super::evaluate`] in the same order (selects instead of branches, no fused
+//! multiply–add), so the results are the same bits; a test checks this against
+//! the scalar law for both rolling models. Cohesion and the elastic–plastic
+//! rolling spring stay on the scalar path.
 
 use glam::DVec3;
 
-use super::ContactKinematics;
-use crate::material::PairParameters;
+use super::{ContactKinematics, ContactModels};
+use crate::material::{MaterialTable, PairParameters, RollingModel};
+
+/// The rolling law a batch evaluates (chosen once per contact stage).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BatchRolling {
+    /// `RollingModel::ConstantTorque`: the magnitudes μ_r F_n R_i, R_j go out in
+    /// `rolling_i_nm`/`rolling_j_nm`; the torques hold the tangential part only.
+    Edem,
+    /// `RollingModel::RelativeConstantTorque`: −μ_r F_n R* ω̂_rel added to
+    /// torque i and subtracted from torque j; the magnitudes are 0.
+    Relative,
+}
+
+impl BatchRolling {
+    /// The batched law for these models and materials, or `None` where the
+    /// scalar law must run (any cohesive pair, elastic–plastic rolling).
+    pub fn for_models(models: &ContactModels, materials: &MaterialTable) -> Option<Self> {
+        if materials
+            .pairs
+            .iter()
+            .any(|q| q.surface_energy_j_per_m2 != 0.0)
+        {
+            return None;
+        }
+        match models.rolling {
+            RollingModel::ConstantTorque => Some(BatchRolling::Edem),
+            RollingModel::RelativeConstantTorque => Some(BatchRolling::Relative),
+            RollingModel::ElasticPlastic { .. } => None,
+        }
+    }
+}
 
 /// Contacts per batch.
 pub const LANES: usize = 64;
@@ -226,28 +259,37 @@ impl PairBatch {
         )
     }
 
-    /// Evaluate the first `len` lanes (non-cohesive Hertz–Mindlin + constant
-    /// rolling torque); a lane with `overlap_m <= 0` gives zero force and history.
-    pub fn evaluate(&mut self, dt_s: f64) {
+    /// Evaluate the first `len` lanes (non-cohesive Hertz–Mindlin + the rolling
+    /// law `rolling`); a lane with `overlap_m <= 0` gives zero force and history.
+    pub fn evaluate(&mut self, dt_s: f64, rolling: BatchRolling) {
+        match rolling {
+            BatchRolling::Edem => self.evaluate_dispatch::<false>(dt_s),
+            BatchRolling::Relative => self.evaluate_dispatch::<true>(dt_s),
+        }
+    }
+
+    #[inline(always)]
+    fn evaluate_dispatch<const RELATIVE: bool>(&mut self, dt_s: f64) {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2 (checked just above)
-                unsafe { self.evaluate_avx2(dt_s) };
+                unsafe { self.evaluate_avx2::<RELATIVE>(dt_s) };
                 return;
             }
         }
-        self.evaluate_generic(dt_s);
+        self.evaluate_generic::<RELATIVE>(dt_s);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn evaluate_avx2(&mut self, dt_s: f64) {
-        self.evaluate_generic(dt_s);
+    unsafe fn evaluate_avx2<const RELATIVE: bool>(&mut self, dt_s: f64) {
+        self.evaluate_generic::<RELATIVE>(dt_s);
     }
 
+    /// `RELATIVE` picks the rolling law at compile time (see [`BatchRolling`]).
     #[inline(always)]
-    fn evaluate_generic(&mut self, dt_s: f64) {
+    fn evaluate_generic<const RELATIVE: bool>(&mut self, dt_s: f64) {
         let len = self.len.min(LANES);
         let [dx, dy, dz] = &self.separation_m;
         let [vix, viy, viz] = &self.velocity_i;
@@ -347,16 +389,41 @@ impl PairBatch {
                 nx * fty - ftx * ny,
             );
             let (li, lj) = (-ri, -rj);
-            // EDEM's rolling torque: only its magnitude here (the integrator
-            // applies the body's sum along its spin, implicitly)
+            let (mut ix, mut iy, mut iz) = (li * ax, li * ay, li * az);
+            let (mut jx, mut jy, mut jz) = (lj * ax, lj * ay, lj * az);
             let mur = self.rolling_friction[l];
-            let (mag_i, mag_j) = if elastic <= 0.0 {
+            let (mag_i, mag_j) = if RELATIVE {
+                // LIGGGHTS' cdt: −μ_r F_n R* ω̂_rel on i, the opposite on j, added
+                // only where the scalar law adds it (μ_r > 0; a zero torque still
+                // turns a −0 into +0 there)
+                let (wx, wy, wz) = (wix[l] - wjx[l], wiy[l] - wjy[l], wiz[l] - wjz[l]);
+                let w2 = wx * wx + wy * wy + wz * wz;
+                let s = -mur * elastic * effective_radius / w2.sqrt();
+                let none = w2 == 0.0 || elastic <= 0.0 || mur == 0.0;
+                let (rx, ry, rz) = if none {
+                    (0.0, 0.0, 0.0)
+                } else {
+                    (wx * s, wy * s, wz * s)
+                };
+                let add = mur > 0.0;
+                (ix, iy, iz) = if add {
+                    (ix + rx, iy + ry, iz + rz)
+                } else {
+                    (ix, iy, iz)
+                };
+                (jx, jy, jz) = if add {
+                    (jx - rx, jy - ry, jz - rz)
+                } else {
+                    (jx, jy, jz)
+                };
+                (0.0, 0.0)
+            } else if elastic <= 0.0 {
+                // EDEM's rolling torque: only its magnitude here (the integrator
+                // applies the body's sum along its spin, implicitly)
                 (0.0, 0.0)
             } else {
                 (mur * elastic * rli, mur * elastic * rlj)
             };
-            let (ix, iy, iz) = (li * ax, li * ay, li * az);
-            let (jx, jy, jz) = (lj * ax, lj * ay, lj * az);
             let touching = overlap > 0.0;
             let pick = |x: f64| if touching { x } else { 0.0 };
             fx[l] = pick(total * nx + ftx);
@@ -382,7 +449,7 @@ mod tests {
     use super::*;
     use crate::contact::hertz_mindlin::{hertz_normal, mindlin_tangential, rotate_into_plane};
     use crate::contact::{evaluate, ContactHistory, ContactModels};
-    use crate::material::{mix, Interaction, Material};
+    use crate::material::{mix, Interaction, Material, MaterialTable, RollingModel};
     use rand::{RngExt, SeedableRng};
 
     fn vec3(rng: &mut rand_pcg::Pcg64, s: f64) -> DVec3 {
@@ -393,10 +460,15 @@ mod tests {
         )
     }
 
-    /// Every lane gives the scalar law's bits, across sticking, sliding, zero
-    /// history, zero spin, walls (no j stop) and no rolling friction.
-    #[test]
-    fn batch_matches_the_scalar_law_bit_for_bit() {
+    /// The bits of a vector (so that −0 and +0 differ).
+    fn bits(v: DVec3) -> [u64; 3] {
+        [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]
+    }
+
+    /// Every lane gives the scalar law's bits (signs of zeros included), across
+    /// sticking, sliding, zero history, zero spin, zero relative spin
+    /// (co-rotating pairs), walls (no j stop) and no rolling friction.
+    fn batch_matches_the_scalar_law(rolling: RollingModel, law: BatchRolling) {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
         let m = Material::new("grain", 2500.0, 1e7, 0.3);
         let params: Vec<PairParameters> = [0.0, 0.2]
@@ -416,11 +488,16 @@ mod tests {
                 })
             })
             .collect();
-        let models = ContactModels::default();
+        let models = ContactModels {
+            rolling,
+            ..Default::default()
+        };
+        let table = MaterialTable::new(vec![m.clone()], Interaction::default());
+        assert_eq!(BatchRolling::for_models(&models, &table), Some(law));
         let dt = 3e-5;
         let mut batch = PairBatch::default();
         let mut expected = Vec::new();
-        let (mut sliding, mut sticking) = (0, 0);
+        let (mut sliding, mut sticking, mut co_rotating, mut rolling_torques) = (0, 0, 0, 0);
         for case in 0..20 * LANES {
             let n = vec3(&mut rng, 1.0).normalize();
             let (ri, rj) = (0.01, if case % 3 == 0 { 0.01 } else { 0.007 });
@@ -441,7 +518,12 @@ mod tests {
             } else {
                 vec3(&mut rng, 5.0)
             };
-            let wj = vec3(&mut rng, 5.0);
+            // every 11th pair co-rotates: zero relative spin
+            let wj = if case % 11 == 0 {
+                wi
+            } else {
+                vec3(&mut rng, 5.0)
+            };
             let input = BatchInput {
                 separation_m: d,
                 distance2_m2: d.length_squared(),
@@ -481,6 +563,13 @@ mod tests {
                     &mut sticking
                 }) += 1;
             }
+            if k.overlap_m > 0.0 && p.rolling_friction > 0.0 {
+                if wi == wj {
+                    co_rotating += 1;
+                } else {
+                    rolling_torques += 1;
+                }
+            }
             let old = ContactHistory {
                 tangential_m: h,
                 ..Default::default()
@@ -488,22 +577,81 @@ mod tests {
             expected.push(evaluate(p, &models, &k, &old, dt));
             batch.push(&input, p, case as u32, 0, 0);
             if batch.is_full() {
-                batch.evaluate(dt);
+                batch.evaluate(dt, law);
                 for (l, (f, nh)) in expected.drain(..).enumerate() {
-                    assert_eq!(batch.force_i(l), f.force_i_n, "force, case {case} lane {l}");
-                    assert_eq!(batch.torque_i(l), f.torque_i_nm, "torque i, lane {l}");
-                    assert_eq!(batch.torque_j(l), f.torque_j_nm, "torque j, lane {l}");
-                    assert_eq!(batch.tangential(l), nh.tangential_m, "history, lane {l}");
-                    assert_eq!(batch.rolling_i(l), f.rolling_i_nm, "rolling i, lane {l}");
-                    assert_eq!(batch.rolling_j(l), f.rolling_j_nm, "rolling j, lane {l}");
+                    let at = format!("{law:?}, case {case}, lane {l}");
+                    assert_eq!(bits(batch.force_i(l)), bits(f.force_i_n), "force, {at}");
+                    assert_eq!(
+                        bits(batch.torque_i(l)),
+                        bits(f.torque_i_nm),
+                        "torque i, {at}"
+                    );
+                    assert_eq!(
+                        bits(batch.torque_j(l)),
+                        bits(f.torque_j_nm),
+                        "torque j, {at}"
+                    );
+                    assert_eq!(
+                        bits(batch.tangential(l)),
+                        bits(nh.tangential_m),
+                        "history, {at}"
+                    );
+                    assert_eq!(
+                        batch.rolling_i(l).to_bits(),
+                        f.rolling_i_nm.to_bits(),
+                        "rolling i, {at}"
+                    );
+                    assert_eq!(
+                        batch.rolling_j(l).to_bits(),
+                        f.rolling_j_nm.to_bits(),
+                        "rolling j, {at}"
+                    );
                 }
                 batch.len = 0;
             }
         }
-        // both branches of the Coulomb limit were exercised
+        // both branches of the Coulomb limit and both of the relative-spin
+        // torque were exercised
         assert!(
             sliding > 50 && sticking > 50,
             "{sliding} sliding, {sticking} sticking"
+        );
+        assert!(
+            co_rotating > 20 && rolling_torques > 50,
+            "{co_rotating} co-rotating, {rolling_torques} rolling"
+        );
+    }
+
+    #[test]
+    fn batch_matches_the_scalar_law_bit_for_bit() {
+        batch_matches_the_scalar_law(RollingModel::ConstantTorque, BatchRolling::Edem);
+    }
+
+    #[test]
+    fn relative_rolling_batch_matches_the_scalar_law_bit_for_bit() {
+        batch_matches_the_scalar_law(RollingModel::RelativeConstantTorque, BatchRolling::Relative);
+    }
+
+    #[test]
+    fn cohesion_and_rolling_springs_stay_on_the_scalar_law() {
+        let m = Material::new("grain", 2500.0, 1e7, 0.3);
+        let mut table = MaterialTable::new(vec![m], Interaction::default());
+        let spring = ContactModels {
+            rolling: RollingModel::ElasticPlastic { damping_ratio: 0.3 },
+            ..Default::default()
+        };
+        assert_eq!(BatchRolling::for_models(&spring, &table), None);
+        table.set_interaction(
+            0,
+            0,
+            Interaction {
+                surface_energy_j_per_m2: 1.0,
+                ..Default::default()
+            },
+        );
+        assert_eq!(
+            BatchRolling::for_models(&ContactModels::default(), &table),
+            None
         );
     }
 }
