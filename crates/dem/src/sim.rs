@@ -79,26 +79,41 @@ struct JSide {
     rolling_j_nm: f64,
 }
 
-/// Pairs ahead whose body-j position the contact stage asks the cache for.
+/// Pairs ahead for which the contact stage asks the cache for body j's
+/// position and the pair's j-side slot (the gain measured the same for 3 to
+/// 20).
 const PREFETCH_AHEAD: usize = 6;
 
-/// Hint the cache to load the position of pair `k`'s body j (no-op past the end).
+/// Hint the cache to load the position of pair `k`'s body j, and to fetch its
+/// j-side slot for writing (no-ops past the end). The slots are j-ordered, so a
+/// touching pair's j-side store lands on a scattered line; without the early
+/// fetch those stores stalled the batch's flush (about 15 % of the contact stage
+/// in a same-state A/B at the end of the 100k settle). The write hint becomes a
+/// plain `prefetcht0` unless the build enables `prfchw`; both gained the same.
 #[inline(always)]
-fn prefetch(pos: &[DVec3], pairs: &[neighbor::PairEntry], k: usize) {
+fn prefetch(
+    pos: &[DVec3],
+    pairs: &[neighbor::PairEntry],
+    j_slot: &[u32],
+    j_side: &Disjoint<JSide>,
+    k: usize,
+) {
     #[cfg(target_arch = "x86_64")]
-    if let Some(e) = pairs.get(k) {
-        if let Some(x) = pos.get(e.j as usize) {
+    {
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_ET0, _MM_HINT_T0};
+        if let Some(x) = pairs.get(k).and_then(|e| pos.get(e.j as usize)) {
             // SAFETY: a prefetch has no effect on memory; the pointer is valid anyway
-            unsafe {
-                std::arch::x86_64::_mm_prefetch(
-                    (x as *const DVec3).cast::<i8>(),
-                    std::arch::x86_64::_MM_HINT_T0,
-                )
-            };
+            unsafe { _mm_prefetch((x as *const DVec3).cast::<i8>(), _MM_HINT_T0) };
+        }
+        if let Some(&slot) = j_slot.get(k) {
+            if (slot as usize) < j_side.1 {
+                // SAFETY: as above; the slot is inside the buffer (checked)
+                unsafe { _mm_prefetch(j_side.0.add(slot as usize).cast::<i8>(), _MM_HINT_ET0) };
+            }
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = (pos, pairs, k);
+    let _ = (pos, pairs, j_slot, j_side, k);
 }
 
 /// Element access to a buffer from parallel workers that touch disjoint
@@ -775,7 +790,7 @@ impl Simulation {
                         for k in a as usize..(a + len) as usize {
                             let j = pairs[k].j as usize;
                             let slot = j_slot[k] as usize;
-                            prefetch(pos, pairs, k + PREFETCH_AHEAD);
+                            prefetch(pos, pairs, j_slot, &j_side, k + PREFETCH_AHEAD);
                             // SAFETY: as in the scalar path
                             let h = unsafe { history.get_mut(k) };
                             let d = xi - pos[j];
