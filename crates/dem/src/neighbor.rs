@@ -9,6 +9,8 @@
 //! chunks (independent of the thread count) concatenated in order, so the list
 //! and therefore every force sum is the same for any number of threads.
 
+use std::mem::MaybeUninit;
+
 use glam::DVec3;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -134,6 +136,10 @@ impl Adjacency {
 /// Number of candidate-generation chunks: fixed, so results never depend on threads.
 const CHUNKS: usize = 64;
 
+/// Initial length of a chunk's per-particle candidate buffer (it grows, rarely,
+/// when a particle's stencil holds more spheres than that).
+const HITS_START: usize = 256;
+
 /// Reusable buffers of the neighbour search.
 #[derive(Clone, Debug, Default)]
 pub struct NeighborScratch {
@@ -141,14 +147,17 @@ pub struct NeighborScratch {
     cell_start: Vec<u32>,
     /// Slot (cell order) → store index before this rebuild's re-sort.
     order: Vec<u32>,
+    /// Store index → slot (inverse of `order`; only filled when the store is not re-sorted).
+    slot_of: Vec<u32>,
     cursor: Vec<u32>,
     /// Position and radius in slot order, so the stencil scans contiguous memory.
     sorted_xr: Vec<[f64; 4]>,
     sorted_body: Vec<u32>,
     chunks: Vec<ChunkOut>,
-    /// Per new pair/wall contact: where its history comes from (see [`NO_SOURCE`]).
-    pair_src: Vec<u32>,
-    wall_src: Vec<u32>,
+    /// Runs of the new lists per slot (only used when the store is not re-sorted;
+    /// then they are moved to store order).
+    slot_pair_run: Vec<[u32; 2]>,
+    slot_wall_run: Vec<[u32; 2]>,
     // the previous list, kept for the history carry-over (swapped, never copied)
     prev_pairs: Vec<PairEntry>,
     prev_pair_history: Vec<StoredHistory>,
@@ -163,9 +172,26 @@ pub struct NeighborScratch {
 #[derive(Clone, Debug, Default)]
 struct ChunkOut {
     pairs: Vec<PairEntry>,
+    /// Per pair/wall contact: where its history comes from (see [`NO_SOURCE`]).
     pair_src: Vec<u32>,
     walls: Vec<WallEntry>,
     wall_src: Vec<u32>,
+    /// Per slot of the chunk: its number of pairs as body i, and of walls.
+    pair_len: Vec<u32>,
+    wall_len: Vec<u32>,
+    /// One particle's stencil slots, compacted to those within reach.
+    hits: Vec<u32>,
+}
+
+impl ChunkOut {
+    fn clear(&mut self) {
+        self.pairs.clear();
+        self.pair_src.clear();
+        self.walls.clear();
+        self.wall_src.clear();
+        self.pair_len.clear();
+        self.wall_len.clear();
+    }
 }
 
 /// History source: no old contact of the same two bodies.
@@ -189,15 +215,6 @@ pub(crate) fn headroom<T>(v: &mut Vec<T>, needed: usize) {
 /// in (z, y, x) order.
 const STENCIL_ROWS: [(i64, i64); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
 
-/// The same contact seen with i and j swapped.
-#[inline]
-fn negate(h: &StoredHistory) -> StoredHistory {
-    StoredHistory {
-        tangential_m: -h.tangential_m,
-        touched: h.touched,
-    }
-}
-
 /// Reserve room for `pairs` candidates up front: untouched capacity costs no
 /// resident memory, and it spares the transient old+new copies of growing lists.
 pub fn reserve(list: &mut ContactList, s: &mut NeighborScratch, pairs: usize, walls: usize) {
@@ -207,9 +224,7 @@ pub fn reserve(list: &mut ContactList, s: &mut NeighborScratch, pairs: usize, wa
     list.walls.reserve(walls.saturating_sub(list.walls.len()));
     list.wall_history
         .reserve(walls.saturating_sub(list.wall_history.len()));
-    if s.chunks.len() != CHUNKS {
-        s.chunks = vec![ChunkOut::default(); CHUNKS];
-    }
+    ensure_chunks(s);
     for c in s.chunks.iter_mut() {
         c.pairs.reserve(pairs / CHUNKS + 16);
         c.pair_src.reserve(pairs / CHUNKS + 16);
@@ -218,12 +233,403 @@ pub fn reserve(list: &mut ContactList, s: &mut NeighborScratch, pairs: usize, wa
     s.prev_pair_history.reserve(pairs);
 }
 
+fn ensure_chunks(s: &mut NeighborScratch) {
+    if s.chunks.len() != CHUNKS {
+        s.chunks = vec![ChunkOut::default(); CHUNKS];
+        for c in s.chunks.iter_mut() {
+            c.hits.resize(HITS_START, 0);
+        }
+    }
+}
+
 /// Result of one rebuild.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct RebuildStats {
     pub pairs: usize,
     pub walls: usize,
     pub sorted: bool,
+}
+
+/// The cell grid: `cell_start[c] .. cell_start[c + 1]` are the slots of cell c,
+/// cells numbered x fastest.
+struct Grid<'a> {
+    cell_start: &'a [u32],
+    nx: usize,
+    ny: usize,
+    nz: usize,
+}
+
+/// The list before this rebuild, in the store order before the re-sort.
+#[derive(Clone, Copy)]
+struct OldList<'a> {
+    i_run: &'a [[u32; 2]],
+    wall_run: &'a [[u32; 2]],
+    pairs: &'a [PairEntry],
+    walls: &'a [WallEntry],
+}
+
+impl OldList<'_> {
+    /// Index of the old pair of the old store indices (a, b), or [`NO_SOURCE`].
+    /// The new run of a mostly repeats the old run of a in the same order, so
+    /// `next` (the old entry after the previous match) is tried first.
+    #[inline]
+    fn pair_source(&self, a: usize, b: u32, next: &mut usize) -> u32 {
+        let [st, len] = self.i_run[a];
+        let (st, end) = (st as usize, (st + len) as usize);
+        if *next < end && self.pairs[*next].j == b {
+            *next += 1;
+            return (*next - 1) as u32;
+        }
+        if let Some(k) = (st..end).find(|&k| self.pairs[k].j == b) {
+            *next = k + 1;
+            return k as u32;
+        }
+        // stored as (b, a): in the run of b
+        let [st, len] = self.i_run[b as usize];
+        (st..st + len)
+            .find(|&k| self.pairs[k as usize].j as usize == a)
+            .map_or(NO_SOURCE, |k| k | SWAPPED)
+    }
+}
+
+/// Distance test of the sphere `p` (x, y, z, R) against the slots `from..to`:
+/// every slot is written at `hits[count]`, and `count` advances only for one
+/// within reach of another body (no branch to mispredict). Returns the new count.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn scan_range(
+    xr: &[[f64; 4]],
+    body: &[u32],
+    from: usize,
+    to: usize,
+    p: [f64; 4],
+    bi: u32,
+    extra_m: f64,
+    hits: &mut [u32],
+    mut count: usize,
+) -> usize {
+    let [xi, yi, zi, ri] = p;
+    for (k, (q, &bq)) in xr[from..to].iter().zip(&body[from..to]).enumerate() {
+        let (dx, dy, dz) = (xi - q[0], yi - q[1], zi - q[2]);
+        let reach = ri + q[3] + extra_m;
+        // same expression as DVec3::length_squared, so the same pairs
+        let near = dx * dx + dy * dy + dz * dz < reach * reach;
+        hits[count] = (from + k) as u32;
+        count += (near & (bq != bi)) as usize;
+    }
+    count
+}
+
+/// Shared inputs of the candidate scan.
+struct ScanInput<'a> {
+    grid: Grid<'a>,
+    xr: &'a [[f64; 4]],
+    body: &'a [u32],
+    /// Slot → store index before the re-sort.
+    order: &'a [u32],
+    /// The store was re-sorted: store index == slot.
+    sorted: bool,
+    walls: &'a [Wall],
+    extra_m: f64,
+    old: Option<OldList<'a>>,
+}
+
+/// Candidates of the slots `a..b`, cell by cell, each with its history source.
+fn scan_chunk(inp: &ScanInput, a: usize, b: usize, out: &mut ChunkOut) {
+    out.clear();
+    if a >= b {
+        return;
+    }
+    let Grid {
+        cell_start: cs,
+        nx,
+        ny,
+        nz,
+    } = inp.grid;
+    let (xr, body, order) = (inp.xr, inp.body, inp.order);
+    let store = |slot: usize| {
+        if inp.sorted {
+            slot
+        } else {
+            order[slot] as usize
+        }
+    };
+    // the cell holding slot a; its coordinates are then stepped, not divided
+    let mut c = cs.partition_point(|&st| st as usize <= a) - 1;
+    let (mut cx, mut cy, mut cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
+    let mut slot = a;
+    while slot < b {
+        while cs[c + 1] as usize <= slot {
+            c += 1;
+            cx += 1;
+            if cx == nx {
+                cx = 0;
+                cy += 1;
+                if cy == ny {
+                    cy = 0;
+                    cz += 1;
+                }
+            }
+        }
+        let cell_end = (cs[c + 1] as usize).min(b);
+        // rest of the own cell, then the cell at x + 1 (adjacent slots) ...
+        let own_end = cs[if cx + 1 < nx { c + 2 } else { c + 1 }] as usize;
+        // ... then the four rows, in this order (the list order depends on it)
+        let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
+        let mut rows = [(0usize, 0usize); 4];
+        let mut n_rows = 0;
+        let mut in_rows = 0;
+        for &(dy, dz) in STENCIL_ROWS.iter() {
+            let (y, z) = (cy as i64 + dy, cz as i64 + dz);
+            if y < 0 || z < 0 || y >= ny as i64 || z >= nz as i64 {
+                continue;
+            }
+            let row = ((z as usize) * ny + y as usize) * nx;
+            let r = (cs[row + x0] as usize, cs[row + x1 + 1] as usize);
+            in_rows += r.1 - r.0;
+            rows[n_rows] = r;
+            n_rows += 1;
+        }
+        let most = own_end - slot + in_rows;
+        if out.hits.len() < most {
+            out.hits.resize(most + most / 2, 0);
+        }
+        for s in slot..cell_end {
+            let p = xr[s];
+            let bi = body[s];
+            let hits = &mut out.hits[..];
+            let mut count = scan_range(xr, body, s + 1, own_end, p, bi, inp.extra_m, hits, 0);
+            for &(from, to) in &rows[..n_rows] {
+                count = scan_range(xr, body, from, to, p, bi, inp.extra_m, hits, count);
+            }
+            let i = store(s) as u32;
+            let first_wall = out.walls.len();
+            let x = DVec3::new(p[0], p[1], p[2]);
+            for (w, wall) in inp.walls.iter().enumerate() {
+                if wall.distance_m(x) < p[3] + inp.extra_m {
+                    out.walls.push(WallEntry { i, wall: w as u32 });
+                }
+            }
+            out.pair_len.push(count as u32);
+            out.wall_len.push((out.walls.len() - first_wall) as u32);
+            let hits = &out.hits[..count];
+            out.pairs.extend(hits.iter().map(|&h| PairEntry {
+                i,
+                j: store(h as usize) as u32,
+            }));
+            match inp.old {
+                None => {
+                    out.pair_src.extend(hits.iter().map(|_| NO_SOURCE));
+                    out.wall_src
+                        .extend(out.walls[first_wall..].iter().map(|_| NO_SOURCE));
+                }
+                Some(old) => {
+                    // old store indices are order[slot] whether or not the store was re-sorted
+                    let oi = order[s] as usize;
+                    let mut next = old.i_run[oi][0] as usize;
+                    out.pair_src.extend(
+                        hits.iter()
+                            .map(|&h| old.pair_source(oi, order[h as usize], &mut next)),
+                    );
+                    let [st, len] = old.wall_run[oi];
+                    out.wall_src.extend(out.walls[first_wall..].iter().map(|e| {
+                        (st..st + len)
+                            .find(|&k| old.walls[k as usize].wall == e.wall)
+                            .unwrap_or(NO_SOURCE)
+                    }));
+                }
+            }
+        }
+        slot = cell_end;
+    }
+}
+
+/// The old arrays a new contact's history comes from.
+#[derive(Clone, Copy)]
+struct OldHistory<'a> {
+    pair_history: &'a [StoredHistory],
+    pair_rolling: &'a [DVec3],
+    wall_history: &'a [StoredHistory],
+    wall_rolling: &'a [DVec3],
+    rolling: bool,
+}
+
+/// (tangential spring, touched flag, rolling spring) of a new contact from
+/// source `src` of the old arrays `h`, `r`: only an active history is carried.
+/// Fields, not a `StoredHistory`: copying the struct's padding through the
+/// stack cost a store-forwarding stall per contact.
+#[inline]
+fn carried(src: u32, h: &[StoredHistory], r: &[DVec3], rolling: bool) -> (DVec3, bool, DVec3) {
+    if src == NO_SOURCE {
+        return (DVec3::ZERO, false, DVec3::ZERO);
+    }
+    let k = (src & !SWAPPED) as usize;
+    let roll = if rolling { r[k] } else { DVec3::ZERO };
+    let (t, touched) = (h[k].tangential_m, h[k].touched);
+    if !(h[k].is_active() || roll != DVec3::ZERO) {
+        return (DVec3::ZERO, false, DVec3::ZERO);
+    }
+    if src & SWAPPED != 0 {
+        (-t, touched, -roll)
+    } else {
+        (t, touched, roll)
+    }
+}
+
+/// The new lists (uninitialised capacity, written exactly once) and the runs of
+/// the slots, for the chunks being filled.
+struct FillOut<'a> {
+    pairs: &'a mut [MaybeUninit<PairEntry>],
+    pair_history: &'a mut [MaybeUninit<StoredHistory>],
+    /// Empty unless rolling springs are carried.
+    pair_rolling: &'a mut [MaybeUninit<DVec3>],
+    walls: &'a mut [MaybeUninit<WallEntry>],
+    wall_history: &'a mut [MaybeUninit<StoredHistory>],
+    wall_rolling: &'a mut [MaybeUninit<DVec3>],
+    pair_run: &'a mut [[u32; 2]],
+    wall_run: &'a mut [[u32; 2]],
+    /// Index in the whole list of the first pair and wall contact here.
+    pair_base: u32,
+    wall_base: u32,
+}
+
+/// Write the chunks' contacts, carried histories and runs into their places of
+/// the new lists, in parallel (halving the chunk range: no allocation).
+fn fill(chunks: &[ChunkOut], out: FillOut, old: OldHistory) {
+    if chunks.len() > 1 {
+        let mid = chunks.len() / 2;
+        let (left, right) = chunks.split_at(mid);
+        let np: usize = left.iter().map(|c| c.pairs.len()).sum();
+        let nw: usize = left.iter().map(|c| c.walls.len()).sum();
+        let ns: usize = left.iter().map(|c| c.pair_len.len()).sum();
+        let split_roll = if old.rolling { np } else { 0 };
+        let split_wall_roll = if old.rolling { nw } else { 0 };
+        let (pairs_a, pairs_b) = out.pairs.split_at_mut(np);
+        let (ph_a, ph_b) = out.pair_history.split_at_mut(np);
+        let (pr_a, pr_b) = out.pair_rolling.split_at_mut(split_roll);
+        let (walls_a, walls_b) = out.walls.split_at_mut(nw);
+        let (wh_a, wh_b) = out.wall_history.split_at_mut(nw);
+        let (wr_a, wr_b) = out.wall_rolling.split_at_mut(split_wall_roll);
+        let (run_a, run_b) = out.pair_run.split_at_mut(ns);
+        let (wrun_a, wrun_b) = out.wall_run.split_at_mut(ns);
+        let a = FillOut {
+            pairs: pairs_a,
+            pair_history: ph_a,
+            pair_rolling: pr_a,
+            walls: walls_a,
+            wall_history: wh_a,
+            wall_rolling: wr_a,
+            pair_run: run_a,
+            wall_run: wrun_a,
+            pair_base: out.pair_base,
+            wall_base: out.wall_base,
+        };
+        let b = FillOut {
+            pairs: pairs_b,
+            pair_history: ph_b,
+            pair_rolling: pr_b,
+            walls: walls_b,
+            wall_history: wh_b,
+            wall_rolling: wr_b,
+            pair_run: run_b,
+            wall_run: wrun_b,
+            pair_base: out.pair_base + np as u32,
+            wall_base: out.wall_base + nw as u32,
+        };
+        rayon::join(|| fill(left, a, old), || fill(right, b, old));
+        return;
+    }
+    let Some(c) = chunks.first() else { return };
+    assert!(out.pairs.len() == c.pairs.len() && out.walls.len() == c.walls.len());
+    let (h, r) = (old.pair_history, old.pair_rolling);
+    for (k, (e, &src)) in c.pairs.iter().zip(&c.pair_src).enumerate() {
+        out.pairs[k].write(*e);
+        let (tangential_m, touched, roll) = carried(src, h, r, old.rolling);
+        out.pair_history[k].write(StoredHistory {
+            tangential_m,
+            touched,
+        });
+        if old.rolling {
+            out.pair_rolling[k].write(roll);
+        }
+    }
+    let (h, r) = (old.wall_history, old.wall_rolling);
+    for (k, (e, &src)) in c.walls.iter().zip(&c.wall_src).enumerate() {
+        out.walls[k].write(*e);
+        let (tangential_m, touched, roll) = carried(src, h, r, old.rolling);
+        out.wall_history[k].write(StoredHistory {
+            tangential_m,
+            touched,
+        });
+        if old.rolling {
+            out.wall_rolling[k].write(roll);
+        }
+    }
+    // the runs tile the chunk's part of each list (the contact stage relies on it)
+    let mut at = out.pair_base;
+    for (run, &len) in out.pair_run.iter_mut().zip(&c.pair_len) {
+        *run = [at, len];
+        at += len;
+    }
+    assert_eq!(at as usize, out.pair_base as usize + c.pairs.len());
+    let mut at = out.wall_base;
+    for (run, &len) in out.wall_run.iter_mut().zip(&c.wall_len) {
+        *run = [at, len];
+        at += len;
+    }
+    assert_eq!(at as usize, out.wall_base as usize + c.walls.len());
+}
+
+/// The j side of the adjacency (CSR of pair indices by body j, ascending) from
+/// the chunks' pairs, which are the new list in order.
+#[allow(clippy::too_many_arguments)]
+fn build_j_side(
+    n: usize,
+    n_pairs: usize,
+    chunks: &[ChunkOut],
+    j_start: &mut Vec<u32>,
+    j_entries: &mut Vec<u32>,
+    j_slot: &mut Vec<u32>,
+    j_live: &mut Vec<u8>,
+    cursor: &mut Vec<u32>,
+) {
+    j_start.clear();
+    j_start.resize(n + 1, 0);
+    for c in chunks {
+        for p in &c.pairs {
+            j_start[p.j as usize + 1] += 1;
+        }
+    }
+    for k in 0..n {
+        j_start[k + 1] += j_start[k];
+    }
+    for v in [&mut *j_entries, &mut *j_slot] {
+        v.clear();
+        headroom(v, n_pairs);
+        v.resize(n_pairs, 0);
+    }
+    j_live.clear();
+    headroom(j_live, n_pairs);
+    j_live.resize(n_pairs, 0);
+    cursor.clear();
+    cursor.extend_from_slice(&j_start[..n]);
+    let mut k = 0;
+    for c in chunks {
+        for (p, slot) in c.pairs.iter().zip(&mut j_slot[k..k + c.pairs.len()]) {
+            let at = &mut cursor[p.j as usize];
+            j_entries[*at as usize] = k as u32;
+            *slot = *at;
+            *at += 1;
+            k += 1;
+        }
+    }
+}
+
+/// `v` emptied with room for `len` elements; the room to write them in.
+fn room<T>(v: &mut Vec<T>, len: usize) -> &mut [MaybeUninit<T>] {
+    v.clear();
+    headroom(v, len);
+    &mut v.spare_capacity_mut()[..len]
 }
 
 /// Rebuild the candidate list from current positions.
@@ -249,7 +655,6 @@ pub fn rebuild(
     rolling: bool,
 ) -> RebuildStats {
     let n = particles.len();
-    let old = &*adjacency;
     // keep the old list for the carry-over; the new one is built in the old buffers
     std::mem::swap(&mut list.pairs, &mut s.prev_pairs);
     std::mem::swap(&mut list.pair_history, &mut s.prev_pair_history);
@@ -260,7 +665,7 @@ pub fn rebuild(
     let has_old = !s.prev_pairs.is_empty() || !s.prev_walls.is_empty();
     if has_old {
         assert!(
-            old.i_run.len() == n && old.wall_run.len() == n,
+            adjacency.i_run.len() == n && adjacency.wall_run.len() == n,
             "the adjacency must describe the current contact list"
         );
     }
@@ -315,18 +720,16 @@ pub fn rebuild(
     let n_cells = nx * ny * nz;
     let inv = 1.0 / cell;
     s.cell_of.clear();
-    s.cell_of.resize(n, 0);
     s.cell_of
-        .par_iter_mut()
-        .zip(particles.position_m.par_iter())
-        .with_min_len(4096)
-        .for_each(|(out, x)| {
-            let c = ((*x - lo) * inv).floor();
+        .par_extend(particles.position_m.par_iter().with_min_len(4096).map(|x| {
+            // x ≥ lo, so truncation is the floor (without a libm call)
+            let c = (*x - lo) * inv;
             let cx = (c.x as usize).min(nx - 1);
             let cy = (c.y as usize).min(ny - 1);
             let cz = (c.z as usize).min(nz - 1);
-            *out = ((cz * ny + cy) * nx + cx) as u32;
-        });
+            ((cz * ny + cy) * nx + cx) as u32
+        }));
+    // counting sort by cell (stable: a cell's particles in store order)
     s.cell_start.clear();
     s.cell_start.resize(n_cells + 1, 0);
     for &c in &s.cell_of {
@@ -339,154 +742,78 @@ pub fn rebuild(
     s.order.resize(n, 0);
     s.cursor.clear();
     s.cursor.extend_from_slice(&s.cell_start[..n_cells]);
-    for (k, &c) in s.cell_of.iter().enumerate() {
-        s.order[s.cursor[c as usize] as usize] = k as u32;
-        s.cursor[c as usize] += 1;
+    if sort {
+        for (k, &c) in s.cell_of.iter().enumerate() {
+            let at = &mut s.cursor[c as usize];
+            s.order[*at as usize] = k as u32;
+            *at += 1;
+        }
+    } else {
+        s.slot_of.clear();
+        s.slot_of.resize(n, 0);
+        for ((k, &c), slot) in s.cell_of.iter().enumerate().zip(&mut s.slot_of) {
+            let at = &mut s.cursor[c as usize];
+            s.order[*at as usize] = k as u32;
+            *slot = *at;
+            *at += 1;
+        }
     }
     if sort {
         // afterwards store index == slot; `order` still maps slot → old index
         particles.permute(&s.order, &mut s.permute);
     }
-    let order = &s.order;
-    // store index of the particle in slot k
-    let index_of = |k: usize| if sort { k } else { order[k] as usize };
-    // store index before this rebuild of the particle now at store index k
-    let old_index = |k: usize| if sort { order[k] as usize } else { k };
     {
-        let pos = &particles.position_m;
-        let rad = &particles.radius_m;
-        let body = &particles.body;
+        let order = &s.order;
+        let (pos, rad, body) = (&particles.position_m, &particles.radius_m, &particles.body);
+        let store = |k: usize| if sort { k } else { order[k] as usize };
         s.sorted_xr.clear();
-        s.sorted_xr.resize(n, [0.0; 4]);
-        s.sorted_body.clear();
-        s.sorted_body.resize(n, 0);
         s.sorted_xr
-            .par_iter_mut()
-            .zip(s.sorted_body.par_iter_mut())
-            .enumerate()
-            .with_min_len(4096)
-            .for_each(|(k, (xr, b))| {
-                let i = index_of(k);
+            .par_extend((0..n).into_par_iter().with_min_len(4096).map(|k| {
+                let i = store(k);
                 let x = pos[i];
-                *xr = [x.x, x.y, x.z, rad[i]];
-                *b = body[i];
-            });
+                [x.x, x.y, x.z, rad[i]]
+            }));
+        s.sorted_body.clear();
+        s.sorted_body.par_extend(
+            (0..n)
+                .into_par_iter()
+                .with_min_len(4096)
+                .map(|k| body[store(k)]),
+        );
     }
     // --- candidates, in fixed chunks of the slot order, each with its history source
-    if s.chunks.len() != CHUNKS {
-        s.chunks = vec![ChunkOut::default(); CHUNKS];
-    }
+    ensure_chunks(s);
     let chunk_len = n.div_ceil(CHUNKS);
-    let cell_start = &s.cell_start;
-    let xr = &s.sorted_xr;
-    let sbody = &s.sorted_body;
-    let (pp, pw) = (&s.prev_pairs, &s.prev_walls);
-    // old pair of the old indices (a, b) in the run of b, stored as (b, a)
-    let find_swapped = |a: usize, b: usize| {
-        let [st, len] = old.i_run[b];
-        (st..st + len)
-            .find(|&k| pp[k as usize].j as usize == a)
-            .map_or(NO_SOURCE, |k| k | SWAPPED)
-    };
-    s.chunks
-        .par_iter_mut()
-        .enumerate()
-        .for_each(|(chunk, out)| {
-            out.pairs.clear();
-            out.pair_src.clear();
-            out.walls.clear();
-            out.wall_src.clear();
-            let a = (chunk * chunk_len).min(n);
-            let b = ((chunk + 1) * chunk_len).min(n);
-            if a >= b {
-                return;
-            }
-            // the cell holding slot a
-            let mut c = cell_start.partition_point(|&st| st as usize <= a) - 1;
-            for slot in a..b {
-                while cell_start[c + 1] as usize <= slot {
-                    c += 1;
-                }
-                let i = index_of(slot);
-                let [xi, yi, zi, ri] = xr[slot];
-                let bi = sbody[slot];
-                let cx = (c % nx) as i64;
-                let cy = ((c / nx) % ny) as i64;
-                let cz = (c / (nx * ny)) as i64;
-                let first = out.pairs.len();
-                let pairs = &mut out.pairs;
-                let mut scan = |from: usize, to: usize| {
-                    for (k, q) in xr[from..to].iter().enumerate() {
-                        let (dx, dy, dz) = (xi - q[0], yi - q[1], zi - q[2]);
-                        let reach = ri + q[3] + extra_m;
-                        // same expression as DVec3::length_squared, so the same pairs
-                        if dx * dx + dy * dy + dz * dz < reach * reach && sbody[from + k] != bi {
-                            pairs.push(PairEntry {
-                                i: i as u32,
-                                j: index_of(from + k) as u32,
-                            });
-                        }
-                    }
-                };
-                // rest of the own cell, then the cell at x + 1 (adjacent slots)
-                let own_end = if (cx + 1) < nx as i64 { c + 2 } else { c + 1 };
-                scan(slot + 1, cell_start[own_end] as usize);
-                let x0 = (cx - 1).max(0) as usize;
-                let x1 = (cx + 1).min(nx as i64 - 1) as usize;
-                for &(dy, dz) in STENCIL_ROWS.iter() {
-                    let (y, z) = (cy + dy, cz + dz);
-                    if y < 0 || z < 0 || y >= ny as i64 || z >= nz as i64 {
-                        continue;
-                    }
-                    let row = ((z as usize) * ny + y as usize) * nx;
-                    scan(
-                        cell_start[row + x0] as usize,
-                        cell_start[row + x1 + 1] as usize,
-                    );
-                }
-                let p = DVec3::new(xi, yi, zi);
-                let first_wall = out.walls.len();
-                for (w, wall) in walls.iter().enumerate() {
-                    if wall.distance_m(p) < ri + extra_m {
-                        out.walls.push(WallEntry {
-                            i: i as u32,
-                            wall: w as u32,
-                        });
-                    }
-                }
-                if !has_old {
-                    out.pair_src.resize(out.pairs.len(), NO_SOURCE);
-                    out.wall_src.resize(out.walls.len(), NO_SOURCE);
-                    continue;
-                }
-                // history sources: the new run of i mostly repeats the old run of
-                // i in the same order, so try the next old entry first
-                let oi = old_index(i);
-                let [st, len] = old.i_run[oi];
-                let (st, end) = (st as usize, (st + len) as usize);
-                let mut next = st;
-                for e in &out.pairs[first..] {
-                    let oj = old_index(e.j as usize) as u32;
-                    let src = if next < end && pp[next].j == oj {
-                        next += 1;
-                        (next - 1) as u32
-                    } else if let Some(k) = (st..end).find(|&k| pp[k].j == oj) {
-                        next = k + 1;
-                        k as u32
-                    } else {
-                        find_swapped(oi, oj as usize)
-                    };
-                    out.pair_src.push(src);
-                }
-                let [st, len] = old.wall_run[oi];
-                for e in &out.walls[first_wall..] {
-                    let src = (st..st + len)
-                        .find(|&k| pw[k as usize].wall == e.wall)
-                        .unwrap_or(NO_SOURCE);
-                    out.wall_src.push(src);
-                }
-            }
-        });
+    {
+        let inp = ScanInput {
+            grid: Grid {
+                cell_start: &s.cell_start,
+                nx,
+                ny,
+                nz,
+            },
+            xr: &s.sorted_xr,
+            body: &s.sorted_body,
+            order: &s.order,
+            sorted: sort,
+            walls,
+            extra_m,
+            old: has_old.then_some(OldList {
+                i_run: &adjacency.i_run,
+                wall_run: &adjacency.wall_run,
+                pairs: &s.prev_pairs,
+                walls: &s.prev_walls,
+            }),
+        };
+        s.chunks
+            .par_iter_mut()
+            .enumerate()
+            .for_each(|(chunk, out)| {
+                let a = (chunk * chunk_len).min(n);
+                let b = ((chunk + 1) * chunk_len).min(n);
+                scan_chunk(&inp, a, b, out);
+            });
+    }
     for c in s.chunks.iter_mut() {
         let (np, nw) = (c.pairs.len(), c.walls.len());
         headroom(&mut c.pairs, np);
@@ -496,97 +823,261 @@ pub fn rebuild(
     }
     let n_pairs: usize = s.chunks.iter().map(|c| c.pairs.len()).sum();
     let n_walls: usize = s.chunks.iter().map(|c| c.walls.len()).sum();
-    headroom(&mut list.pairs, n_pairs);
-    headroom(&mut list.walls, n_walls);
-    headroom(&mut list.pair_history, n_pairs);
-    headroom(&mut list.wall_history, n_walls);
-    s.pair_src.clear();
-    s.wall_src.clear();
-    headroom(&mut s.pair_src, n_pairs);
-    headroom(&mut s.wall_src, n_walls);
-    {
-        // concatenate in chunk order: the pair list and its sources side by side
-        let chunks = &s.chunks;
-        let (pairs, walls_out) = (&mut list.pairs, &mut list.walls);
-        let (pair_src, wall_src) = (&mut s.pair_src, &mut s.wall_src);
-        rayon::join(
-            || {
-                for c in chunks {
-                    pairs.extend_from_slice(&c.pairs);
-                    walls_out.extend_from_slice(&c.walls);
-                }
-            },
-            || {
-                for c in chunks {
-                    pair_src.extend_from_slice(&c.pair_src);
-                    wall_src.extend_from_slice(&c.wall_src);
-                }
-            },
-        );
-    }
-    // --- carry the active history over from the old list
-    let (ph, pr) = (&s.prev_pair_history, &s.prev_pair_rolling);
-    let (wh, wr) = (&s.prev_wall_history, &s.prev_wall_rolling);
-    // (history, rolling spring) of new contact from source `src` of the old arrays
-    let carried = |src: u32, h: &[StoredHistory], r: &[DVec3]| {
-        if src == NO_SOURCE {
-            return (StoredHistory::default(), DVec3::ZERO);
-        }
-        let k = (src & !SWAPPED) as usize;
-        let roll = if rolling { r[k] } else { DVec3::ZERO };
-        if !(h[k].is_active() || roll != DVec3::ZERO) {
-            return (StoredHistory::default(), DVec3::ZERO);
-        }
-        if src & SWAPPED != 0 {
-            (negate(&h[k]), -roll)
-        } else {
-            (h[k], roll)
-        }
+    assert!(
+        n_pairs < SWAPPED as usize,
+        "too many contact candidates ({n_pairs})"
+    );
+    // --- the new lists with their carried history, and the adjacency
+    let old = OldHistory {
+        pair_history: &s.prev_pair_history,
+        pair_rolling: &s.prev_pair_rolling,
+        wall_history: &s.prev_wall_history,
+        wall_rolling: &s.prev_wall_rolling,
+        rolling,
     };
-    // the adjacency of the new list (sequential scatter) overlaps the history fill
-    let (pairs, walls_new) = (&list.pairs, &list.walls);
-    let (pair_history, pair_rolling) = (&mut list.pair_history, &mut list.pair_rolling);
-    let (pair_src, wall_src) = (&s.pair_src, &s.wall_src);
+    let Adjacency {
+        i_run,
+        wall_run,
+        j_start,
+        j_entries,
+        j_slot,
+        j_live,
+        cursor,
+    } = adjacency;
+    // the runs go straight to store order when the store is in slot order
+    let (pair_run, wall_run_slots) = if sort {
+        (&mut *i_run, &mut *wall_run)
+    } else {
+        (&mut s.slot_pair_run, &mut s.slot_wall_run)
+    };
+    for v in [&mut *pair_run, &mut *wall_run_slots] {
+        v.clear();
+        v.resize(n, [0, 0]);
+    }
+    let out = FillOut {
+        pairs: room(&mut list.pairs, n_pairs),
+        pair_history: room(&mut list.pair_history, n_pairs),
+        pair_rolling: room(&mut list.pair_rolling, if rolling { n_pairs } else { 0 }),
+        walls: room(&mut list.walls, n_walls),
+        wall_history: room(&mut list.wall_history, n_walls),
+        wall_rolling: room(&mut list.wall_rolling, if rolling { n_walls } else { 0 }),
+        pair_run,
+        wall_run: wall_run_slots,
+        pair_base: 0,
+        wall_base: 0,
+    };
+    let chunks = &s.chunks;
+    // the j side (a sequential scatter) overlaps the parallel fill
     rayon::join(
-        || adjacency.build_from(n, pairs, walls_new),
+        || fill(chunks, out, old),
         || {
-            pair_history.clear();
-            pair_rolling.clear();
-            if rolling {
-                headroom(pair_rolling, n_pairs);
-                pair_history.par_extend(
-                    pair_src
-                        .par_iter()
-                        .with_min_len(4096)
-                        .map(|&src| carried(src, ph, pr).0),
-                );
-                pair_rolling.par_extend(
-                    pair_src
-                        .par_iter()
-                        .with_min_len(4096)
-                        .map(|&src| carried(src, ph, pr).1),
-                );
-            } else {
-                pair_history.par_extend(
-                    pair_src
-                        .par_iter()
-                        .with_min_len(4096)
-                        .map(|&src| carried(src, ph, pr).0),
-                );
-            }
+            build_j_side(
+                n, n_pairs, chunks, j_start, j_entries, j_slot, j_live, cursor,
+            )
         },
     );
-    list.wall_history.clear();
-    list.wall_history
-        .extend(wall_src.iter().map(|&src| carried(src, wh, wr).0));
-    if rolling {
-        headroom(&mut list.wall_rolling, n_walls);
-        list.wall_rolling
-            .extend(wall_src.iter().map(|&src| carried(src, wh, wr).1));
+    // SAFETY: `fill` wrote every element of each room: the chunks partition the
+    // lists (the sizes were summed from the same chunks), and each leaf writes
+    // all of its chunk's contacts (asserted there).
+    unsafe {
+        list.pairs.set_len(n_pairs);
+        list.pair_history.set_len(n_pairs);
+        list.walls.set_len(n_walls);
+        list.wall_history.set_len(n_walls);
+        if rolling {
+            list.pair_rolling.set_len(n_pairs);
+            list.wall_rolling.set_len(n_walls);
+        }
+    }
+    if !sort {
+        // runs in store order: store index k sits at slot slot_of[k]
+        let (slot_of, sp, sw) = (&s.slot_of, &s.slot_pair_run, &s.slot_wall_run);
+        for (v, src) in [(&mut *i_run, sp), (&mut *wall_run, sw)] {
+            v.clear();
+            v.par_extend(
+                slot_of
+                    .par_iter()
+                    .with_min_len(4096)
+                    .map(|&slot| src[slot as usize]),
+            );
+        }
     }
     RebuildStats {
         pairs: list.pairs.len(),
         walls: list.walls.len(),
         sorted: sort,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::material::{Interaction, Material, MaterialTable};
+    use crate::particles::SphereSpec;
+    use crate::wall::box_walls;
+
+    /// Deterministic numbers in [0, 1) (no RNG crate needed for a fixture).
+    fn unit(k: u64) -> f64 {
+        let mut x = k.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0x2545_F491_4F6C_DD1D;
+        x ^= x >> 31;
+        x = x.wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        x ^= x >> 29;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Polydisperse spheres in a 0.1 m box, a few pairs of them sharing a body.
+    fn store(n: usize) -> ParticleStore {
+        let m = Material::new("grain", 2500.0, 1e7, 0.3);
+        let inter = Interaction {
+            restitution: 0.5,
+            friction: 0.3,
+            rolling_friction: 0.0,
+            surface_energy_j_per_m2: 0.0,
+        };
+        let table = MaterialTable::new(vec![m], inter);
+        let mut p = ParticleStore::default();
+        for k in 0..n as u64 {
+            let x = DVec3::new(unit(3 * k), unit(3 * k + 1), unit(3 * k + 2)) * 0.1;
+            let r = 0.002 + 0.002 * unit(k + 100_000);
+            p.push(&SphereSpec::at(x, r, 0), &table).unwrap();
+        }
+        for k in (0..n).step_by(7).filter(|k| k + 1 < n) {
+            p.body[k + 1] = p.body[k];
+        }
+        p
+    }
+
+    /// The tangential spring a test gives the contact (id a, id b): odd in a ↔ b.
+    fn spring(a: u32, b: u32) -> DVec3 {
+        DVec3::new(a as f64 - b as f64, 1e-3 * (a as f64 - b as f64), 0.0)
+    }
+
+    /// Checks the list against a brute-force search and the adjacency against the list.
+    fn check(p: &ParticleStore, walls: &[Wall], list: &ContactList, adj: &Adjacency, extra: f64) {
+        let n = p.len();
+        let mut want = Vec::new();
+        for a in 0..n {
+            for b in a + 1..n {
+                let reach = p.radius_m[a] + p.radius_m[b] + extra;
+                if (p.position_m[a] - p.position_m[b]).length_squared() < reach * reach
+                    && p.body[a] != p.body[b]
+                {
+                    want.push((p.id[a].min(p.id[b]), p.id[a].max(p.id[b])));
+                }
+            }
+        }
+        let mut got: Vec<_> = list
+            .pairs
+            .iter()
+            .map(|e| {
+                let (a, b) = (p.id[e.i as usize], p.id[e.j as usize]);
+                (a.min(b), a.max(b))
+            })
+            .collect();
+        want.sort_unstable();
+        got.sort_unstable();
+        assert!(!want.is_empty());
+        assert_eq!(
+            got, want,
+            "the candidates are the pairs within reach, once each"
+        );
+        let mut want_walls = 0;
+        for k in 0..n {
+            for w in walls {
+                want_walls += (w.distance_m(p.position_m[k]) < p.radius_m[k] + extra) as usize;
+            }
+        }
+        assert!(want_walls > 0);
+        assert_eq!(list.walls.len(), want_walls);
+        // runs tile the lists; the j side lists each particle's pairs in order
+        let (mut at, mut wat) = (0, 0);
+        for k in 0..n {
+            let [a, len] = adj.i_run[k];
+            assert!(list.pairs[a as usize..(a + len) as usize]
+                .iter()
+                .all(|e| e.i as usize == k));
+            let [a, len] = adj.wall_run[k];
+            assert!(list.walls[a as usize..(a + len) as usize]
+                .iter()
+                .all(|e| e.i as usize == k));
+            at += adj.i_run[k][1] as usize;
+            wat += adj.wall_run[k][1] as usize;
+            let js: Vec<u32> = (0..list.pairs.len() as u32)
+                .filter(|&q| list.pairs[q as usize].j as usize == k)
+                .collect();
+            let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
+            assert_eq!(adj.j_entries[s0..s1], js[..]);
+            for (s, &q) in (s0..s1).zip(&js) {
+                assert_eq!(adj.j_slot[q as usize] as usize, s);
+            }
+        }
+        assert_eq!((at, wat), (list.pairs.len(), list.walls.len()));
+        assert_eq!(list.pair_history.len(), list.pairs.len());
+        assert_eq!(list.wall_history.len(), list.walls.len());
+    }
+
+    #[test]
+    fn candidates_match_brute_force_and_history_follows_the_particles() {
+        let mut p = store(1500);
+        let walls = box_walls(DVec3::ZERO, DVec3::splat(0.1), 0, false);
+        let (mut list, mut s, mut adj) = (
+            ContactList::default(),
+            NeighborScratch::default(),
+            Adjacency::default(),
+        );
+        let extra = 0.001;
+        rebuild(
+            &mut p, &walls, &mut list, &mut s, &mut adj, extra, true, true,
+        );
+        check(&p, &walls, &list, &adj, extra);
+        assert!(list.pair_history.iter().all(|h| !h.is_active()));
+        for round in 0..4u64 {
+            // give every contact a history that names its two particles and its
+            // orientation, move the particles, rebuild with and without re-sort
+            for (e, h) in list.pairs.iter().zip(&mut list.pair_history) {
+                h.tangential_m = spring(p.id[e.i as usize], p.id[e.j as usize]);
+            }
+            for (e, r) in list.pairs.iter().zip(&mut list.pair_rolling) {
+                *r = 2.0 * spring(p.id[e.i as usize], p.id[e.j as usize]);
+            }
+            for (e, h) in list.walls.iter().zip(&mut list.wall_history) {
+                h.tangential_m = DVec3::new(p.id[e.i as usize] as f64, e.wall as f64, 1.0);
+                h.touched = true;
+            }
+            let before: std::collections::HashSet<(u32, u32)> = list
+                .pairs
+                .iter()
+                .map(|e| (p.id[e.i as usize], p.id[e.j as usize]))
+                .collect();
+            for k in 0..p.len() {
+                let u = DVec3::new(unit(7 * k as u64 + round), unit(11 * k as u64 + round), 0.5);
+                p.position_m[k] += (u - DVec3::splat(0.5)) * 0.004;
+            }
+            let sort = round % 2 == 1;
+            rebuild(
+                &mut p, &walls, &mut list, &mut s, &mut adj, extra, sort, true,
+            );
+            check(&p, &walls, &list, &adj, extra);
+            let (mut carried, mut turned) = (0, 0);
+            for (k, e) in list.pairs.iter().enumerate() {
+                let (a, b) = (p.id[e.i as usize], p.id[e.j as usize]);
+                let (h, r) = (list.pair_history[k], list.pair_rolling[k]);
+                if before.contains(&(a, b)) || before.contains(&(b, a)) {
+                    carried += 1;
+                    turned += before.contains(&(b, a)) as usize;
+                    assert_eq!(h.tangential_m, spring(a, b), "history turned with the pair");
+                    assert_eq!(r, 2.0 * spring(a, b));
+                } else {
+                    assert_eq!((h, r), (StoredHistory::default(), DVec3::ZERO));
+                }
+            }
+            assert!(carried > list.pairs.len() / 2 && turned > 0);
+            for (e, h) in list.walls.iter().zip(&list.wall_history) {
+                if h.is_active() {
+                    assert_eq!(h.tangential_m.x, p.id[e.i as usize] as f64);
+                    assert_eq!(h.tangential_m.y, e.wall as f64);
+                }
+            }
+        }
     }
 }
