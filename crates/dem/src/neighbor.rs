@@ -145,14 +145,16 @@ const HITS_START: usize = 256;
 pub struct NeighborScratch {
     cell_of: Vec<u32>,
     cell_start: Vec<u32>,
+    /// Cells in x, y, z of the last rebuild's grid.
+    dims: [usize; 3],
     /// Slot (cell order) → store index before this rebuild's re-sort.
     order: Vec<u32>,
     /// Store index → slot (inverse of `order`; only filled when the store is not re-sorted).
     slot_of: Vec<u32>,
     cursor: Vec<u32>,
-    /// Position and radius in slot order, so the stencil scans contiguous memory.
-    sorted_xr: Vec<[f64; 4]>,
-    sorted_body: Vec<u32>,
+    /// Position, radius and body in slot order, so the stencil scans contiguous
+    /// memory; [`PAD`] entries past the end let the vector scan load whole groups.
+    sorted: Sorted,
     chunks: Vec<ChunkOut>,
     /// Runs of the new lists per slot (only used when the store is not re-sorted;
     /// then they are moved to store order).
@@ -292,14 +294,36 @@ impl OldList<'_> {
     }
 }
 
-/// Distance test of the sphere `p` (x, y, z, R) against the slots `from..to`:
-/// every slot is written at `hits[count]`, and `count` advances only for one
-/// within reach of another body (no branch to mispredict). Returns the new count.
+/// Entries past the last slot in the sorted arrays (one vector group).
+const PAD: usize = 4;
+
+/// Position, radius and body of every slot (structure of arrays, [`PAD`] extra).
+#[derive(Clone, Debug, Default)]
+struct Sorted {
+    x: Vec<f64>,
+    y: Vec<f64>,
+    z: Vec<f64>,
+    r: Vec<f64>,
+    body: Vec<u32>,
+}
+
+/// Read-only view of [`Sorted`].
+#[derive(Clone, Copy)]
+struct SortedView<'a> {
+    x: &'a [f64],
+    y: &'a [f64],
+    z: &'a [f64],
+    r: &'a [f64],
+    body: &'a [u32],
+}
+
+/// Distance test of the sphere `p` (x, y, z, R) of body `bi` against the slots
+/// `from..to`: the slots within reach of another body are appended to `hits`
+/// at `count`. Returns the new count.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn scan_range(
-    xr: &[[f64; 4]],
-    body: &[u32],
+    q: SortedView,
     from: usize,
     to: usize,
     p: [f64; 4],
@@ -309,13 +333,119 @@ fn scan_range(
     mut count: usize,
 ) -> usize {
     let [xi, yi, zi, ri] = p;
-    for (k, (q, &bq)) in xr[from..to].iter().zip(&body[from..to]).enumerate() {
-        let (dx, dy, dz) = (xi - q[0], yi - q[1], zi - q[2]);
-        let reach = ri + q[3] + extra_m;
+    for k in from..to {
+        let (dx, dy, dz) = (xi - q.x[k], yi - q.y[k], zi - q.z[k]);
+        let reach = ri + q.r[k] + extra_m;
         // same expression as DVec3::length_squared, so the same pairs
-        let near = dx * dx + dy * dy + dz * dz < reach * reach;
-        hits[count] = (from + k) as u32;
-        count += (near & (bq != bi)) as usize;
+        if dx * dx + dy * dy + dz * dz < reach * reach && q.body[k] != bi {
+            hits[count] = k as u32;
+            count += 1;
+        }
+    }
+    count
+}
+
+/// Lane indices of the set bits of a 4-bit mask, packed to the front.
+#[cfg(target_arch = "x86_64")]
+const COMPACT: [[u32; 4]; 16] = {
+    let mut t = [[0u32; 4]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let (mut lane, mut at) = (0, 0);
+        while lane < 4 {
+            if m & (1 << lane) != 0 {
+                t[m][at] = lane as u32;
+                at += 1;
+            }
+            lane += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
+/// [`scan_range`] four slots at a time: the same operations in the same order
+/// on each lane (no fused multiply–add), so exactly the same pairs.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+#[allow(clippy::too_many_arguments)]
+unsafe fn scan_range_avx2(
+    q: SortedView,
+    from: usize,
+    to: usize,
+    p: [f64; 4],
+    bi: u32,
+    extra_m: f64,
+    hits: &mut [u32],
+    mut count: usize,
+) -> usize {
+    use std::arch::x86_64::*;
+    if from >= to {
+        return count;
+    }
+    // every group loads 4 entries from k < to, and writes 4 hits at count ≤ count + (k - from)
+    let len = q.x.len();
+    assert!(
+        to + PAD <= len + 1
+            && q.y.len() == len
+            && q.z.len() == len
+            && q.r.len() == len
+            && q.body.len() == len
+            && count + (to - from) + 4 <= hits.len()
+            && to < i32::MAX as usize
+    );
+    let (xi, yi, zi, ri) = (
+        _mm256_set1_pd(p[0]),
+        _mm256_set1_pd(p[1]),
+        _mm256_set1_pd(p[2]),
+        _mm256_set1_pd(p[3]),
+    );
+    let extra = _mm256_set1_pd(extra_m);
+    let body_i = _mm_set1_epi32(bi as i32);
+    let mut k = from;
+    while k < to {
+        // SAFETY: k + 4 ≤ to + 3 ≤ len (asserted above), so the loads are in bounds
+        let (qx, qy, qz, qr, qb) = unsafe {
+            (
+                _mm256_loadu_pd(q.x.as_ptr().add(k)),
+                _mm256_loadu_pd(q.y.as_ptr().add(k)),
+                _mm256_loadu_pd(q.z.as_ptr().add(k)),
+                _mm256_loadu_pd(q.r.as_ptr().add(k)),
+                _mm_loadu_si128(q.body.as_ptr().add(k).cast()),
+            )
+        };
+        let (dx, dy, dz) = (
+            _mm256_sub_pd(xi, qx),
+            _mm256_sub_pd(yi, qy),
+            _mm256_sub_pd(zi, qz),
+        );
+        let d2 = _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy)),
+            _mm256_mul_pd(dz, dz),
+        );
+        let reach = _mm256_add_pd(_mm256_add_pd(ri, qr), extra);
+        let near = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, _mm256_mul_pd(reach, reach)))
+            as usize;
+        let same = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(qb, body_i))) as usize;
+        let valid = if to - k >= 4 {
+            0xF
+        } else {
+            (1 << (to - k)) - 1
+        };
+        let m = near & !same & valid;
+        // SAFETY: count + 4 ≤ hits.len() (asserted above; count grows by at most
+        // the lanes tested so far); COMPACT has 16 rows and m < 16
+        unsafe {
+            let lanes = _mm_loadu_si128(COMPACT[m].as_ptr().cast());
+            let slots = _mm_add_epi32(_mm_set1_epi32(k as i32), lanes);
+            _mm_storeu_si128(hits.as_mut_ptr().add(count).cast(), slots);
+        }
+        count += m.count_ones() as usize;
+        k += 4;
     }
     count
 }
@@ -323,8 +453,7 @@ fn scan_range(
 /// Shared inputs of the candidate scan.
 struct ScanInput<'a> {
     grid: Grid<'a>,
-    xr: &'a [[f64; 4]],
-    body: &'a [u32],
+    q: SortedView<'a>,
     /// Slot → store index before the re-sort.
     order: &'a [u32],
     /// The store was re-sorted: store index == slot.
@@ -336,6 +465,27 @@ struct ScanInput<'a> {
 
 /// Candidates of the slots `a..b`, cell by cell, each with its history source.
 fn scan_chunk(inp: &ScanInput, a: usize, b: usize, out: &mut ChunkOut) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above)
+        unsafe { scan_chunk_avx2(inp, a, b, out) };
+        return;
+    }
+    scan_chunk_with::<false>(inp, a, b, out);
+}
+
+/// [`scan_chunk`] compiled for AVX2.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn scan_chunk_avx2(inp: &ScanInput, a: usize, b: usize, out: &mut ChunkOut) {
+    scan_chunk_with::<true>(inp, a, b, out);
+}
+
+#[inline(always)]
+fn scan_chunk_with<const AVX2: bool>(inp: &ScanInput, a: usize, b: usize, out: &mut ChunkOut) {
     out.clear();
     if a >= b {
         return;
@@ -346,7 +496,7 @@ fn scan_chunk(inp: &ScanInput, a: usize, b: usize, out: &mut ChunkOut) {
         ny,
         nz,
     } = inp.grid;
-    let (xr, body, order) = (inp.xr, inp.body, inp.order);
+    let (q, order) = (inp.q, inp.order);
     let store = |slot: usize| {
         if inp.sorted {
             slot
@@ -390,17 +540,28 @@ fn scan_chunk(inp: &ScanInput, a: usize, b: usize, out: &mut ChunkOut) {
             rows[n_rows] = r;
             n_rows += 1;
         }
-        let most = own_end - slot + in_rows;
+        // room for every stencil slot, plus one vector group of the AVX2 scan
+        let most = own_end - slot + in_rows + PAD;
         if out.hits.len() < most {
             out.hits.resize(most + most / 2, 0);
         }
         for s in slot..cell_end {
-            let p = xr[s];
-            let bi = body[s];
+            let p = [q.x[s], q.y[s], q.z[s], q.r[s]];
+            let bi = q.body[s];
             let hits = &mut out.hits[..];
-            let mut count = scan_range(xr, body, s + 1, own_end, p, bi, inp.extra_m, hits, 0);
+            let scan = |from: usize, to: usize, hits: &mut [u32], count: usize| {
+                #[cfg(target_arch = "x86_64")]
+                if AVX2 {
+                    // SAFETY: AVX2 is only chosen on a CPU that has it (scan_chunk)
+                    return unsafe {
+                        scan_range_avx2(q, from, to, p, bi, inp.extra_m, hits, count)
+                    };
+                }
+                scan_range(q, from, to, p, bi, inp.extra_m, hits, count)
+            };
+            let mut count = scan(s + 1, own_end, hits, 0);
             for &(from, to) in &rows[..n_rows] {
-                count = scan_range(xr, body, from, to, p, bi, inp.extra_m, hits, count);
+                count = scan(from, to, hits, count);
             }
             let i = store(s) as u32;
             let first_wall = out.walls.len();
@@ -476,6 +637,27 @@ fn carried(src: u32, h: &[StoredHistory], r: &[DVec3], rolling: bool) -> (DVec3,
     }
 }
 
+/// How many contacts ahead `fill` asks for the old history it will read (the
+/// sources jump where particles changed cells, which the hardware prefetcher
+/// does not follow).
+const PREFETCH_AHEAD: usize = 16;
+
+/// Hint that `v[k]` will be read soon (no effect off x86-64 or out of bounds).
+#[inline(always)]
+fn prefetch<T>(v: &[T], k: usize) {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(x) = v.get(k) {
+        // SAFETY: a prefetch has no architectural effect; the address is in bounds
+        unsafe {
+            std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(
+                (x as *const T).cast(),
+            )
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = (v, k);
+}
+
 /// The new lists (uninitialised capacity, written exactly once) and the runs of
 /// the slots, for the chunks being filled.
 struct FillOut<'a> {
@@ -543,6 +725,9 @@ fn fill(chunks: &[ChunkOut], out: FillOut, old: OldHistory) {
     assert!(out.pairs.len() == c.pairs.len() && out.walls.len() == c.walls.len());
     let (h, r) = (old.pair_history, old.pair_rolling);
     for (k, (e, &src)) in c.pairs.iter().zip(&c.pair_src).enumerate() {
+        if let Some(&ahead) = c.pair_src.get(k + PREFETCH_AHEAD) {
+            prefetch(h, (ahead & !SWAPPED) as usize);
+        }
         out.pairs[k].write(*e);
         let (tangential_m, touched, roll) = carried(src, h, r, old.rolling);
         out.pair_history[k].write(StoredHistory {
@@ -604,9 +789,7 @@ fn build_j_side(
         j_start[k + 1] += j_start[k];
     }
     for v in [&mut *j_entries, &mut *j_slot] {
-        v.clear();
-        headroom(v, n_pairs);
-        v.resize(n_pairs, 0);
+        overwritten(v, n_pairs);
     }
     j_live.clear();
     headroom(j_live, n_pairs);
@@ -623,6 +806,13 @@ fn build_j_side(
             k += 1;
         }
     }
+}
+
+/// `v` at length `len` for a caller that overwrites every element: only the
+/// elements beyond the old length are initialised (no fill pass per rebuild).
+fn overwritten<T: Copy + Default>(v: &mut Vec<T>, len: usize) {
+    headroom(v, len);
+    v.resize(len, T::default());
 }
 
 /// `v` emptied with room for `len` elements; the room to write them in.
@@ -718,6 +908,7 @@ pub fn rebuild(
     let dims = ((span / cell).floor() + DVec3::ONE).as_uvec3();
     let (nx, ny, nz) = (dims.x as usize, dims.y as usize, dims.z as usize);
     let n_cells = nx * ny * nz;
+    s.dims = [nx, ny, nz];
     let inv = 1.0 / cell;
     s.cell_of.clear();
     s.cell_of
@@ -738,8 +929,7 @@ pub fn rebuild(
     for k in 0..n_cells {
         s.cell_start[k + 1] += s.cell_start[k];
     }
-    s.order.clear();
-    s.order.resize(n, 0);
+    overwritten(&mut s.order, n);
     s.cursor.clear();
     s.cursor.extend_from_slice(&s.cell_start[..n_cells]);
     if sort {
@@ -749,8 +939,7 @@ pub fn rebuild(
             *at += 1;
         }
     } else {
-        s.slot_of.clear();
-        s.slot_of.resize(n, 0);
+        overwritten(&mut s.slot_of, n);
         for ((k, &c), slot) in s.cell_of.iter().enumerate().zip(&mut s.slot_of) {
             let at = &mut s.cursor[c as usize];
             s.order[*at as usize] = k as u32;
@@ -766,20 +955,29 @@ pub fn rebuild(
         let order = &s.order;
         let (pos, rad, body) = (&particles.position_m, &particles.radius_m, &particles.body);
         let store = |k: usize| if sort { k } else { order[k] as usize };
-        s.sorted_xr.clear();
-        s.sorted_xr
-            .par_extend((0..n).into_par_iter().with_min_len(4096).map(|k| {
+        let q = &mut s.sorted;
+        // every slot is overwritten: resize only when n changed (the padding stays)
+        if q.x.len() != n + PAD {
+            for v in [&mut q.x, &mut q.y, &mut q.z, &mut q.r] {
+                v.clear();
+                v.resize(n + PAD, 0.0);
+            }
+            q.body.clear();
+            q.body.resize(n + PAD, u32::MAX);
+        }
+        q.x[..n]
+            .par_iter_mut()
+            .zip(q.y[..n].par_iter_mut())
+            .zip(q.z[..n].par_iter_mut())
+            .zip(q.r[..n].par_iter_mut())
+            .zip(q.body[..n].par_iter_mut())
+            .enumerate()
+            .with_min_len(4096)
+            .for_each(|(k, ((((x, y), z), r), b))| {
                 let i = store(k);
-                let x = pos[i];
-                [x.x, x.y, x.z, rad[i]]
-            }));
-        s.sorted_body.clear();
-        s.sorted_body.par_extend(
-            (0..n)
-                .into_par_iter()
-                .with_min_len(4096)
-                .map(|k| body[store(k)]),
-        );
+                let c = pos[i];
+                (*x, *y, *z, *r, *b) = (c.x, c.y, c.z, rad[i], body[i]);
+            });
     }
     // --- candidates, in fixed chunks of the slot order, each with its history source
     ensure_chunks(s);
@@ -792,8 +990,13 @@ pub fn rebuild(
                 ny,
                 nz,
             },
-            xr: &s.sorted_xr,
-            body: &s.sorted_body,
+            q: SortedView {
+                x: &s.sorted.x,
+                y: &s.sorted.y,
+                z: &s.sorted.z,
+                r: &s.sorted.r,
+                body: &s.sorted.body,
+            },
             order: &s.order,
             sorted: sort,
             walls,
@@ -851,8 +1054,7 @@ pub fn rebuild(
         (&mut s.slot_pair_run, &mut s.slot_wall_run)
     };
     for v in [&mut *pair_run, &mut *wall_run_slots] {
-        v.clear();
-        v.resize(n, [0, 0]);
+        overwritten(v, n);
     }
     let out = FillOut {
         pairs: room(&mut list.pairs, n_pairs),
@@ -1014,6 +1216,73 @@ mod tests {
         assert_eq!((at, wat), (list.pairs.len(), list.walls.len()));
         assert_eq!(list.pair_history.len(), list.pairs.len());
         assert_eq!(list.wall_history.len(), list.walls.len());
+    }
+
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn vector_scan_finds_the_same_candidates_as_the_scalar_scan() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut p = store(3000);
+        let walls = box_walls(DVec3::ZERO, DVec3::splat(0.1), 0, false);
+        let (mut list, mut s, mut adj) = (
+            ContactList::default(),
+            NeighborScratch::default(),
+            Adjacency::default(),
+        );
+        rebuild(
+            &mut p, &walls, &mut list, &mut s, &mut adj, 0.001, false, false,
+        );
+        // jostle, so the next scan also looks up history sources
+        for k in 0..p.len() {
+            p.position_m[k].x += 0.002 * (unit(5 * k as u64) - 0.5);
+        }
+        rebuild(
+            &mut p, &walls, &mut list, &mut s, &mut adj, 0.001, false, false,
+        );
+        let [nx, ny, nz] = s.dims;
+        let inp = ScanInput {
+            grid: Grid {
+                cell_start: &s.cell_start,
+                nx,
+                ny,
+                nz,
+            },
+            q: SortedView {
+                x: &s.sorted.x,
+                y: &s.sorted.y,
+                z: &s.sorted.z,
+                r: &s.sorted.r,
+                body: &s.sorted.body,
+            },
+            order: &s.order,
+            sorted: false,
+            walls: &walls,
+            extra_m: 0.001,
+            old: Some(OldList {
+                i_run: &adj.i_run,
+                wall_run: &adj.wall_run,
+                pairs: &list.pairs,
+                walls: &list.walls,
+            }),
+        };
+        let n = p.len();
+        let (mut a, mut b) = (ChunkOut::default(), ChunkOut::default());
+        let mut found = 0;
+        for (from, to) in [(0, n), (17, 1234), (n - 5, n)] {
+            a.hits.resize(8, 0);
+            b.hits.resize(8, 0);
+            scan_chunk_with::<false>(&inp, from, to, &mut a);
+            // SAFETY: AVX2 was detected above
+            unsafe { scan_chunk_avx2(&inp, from, to, &mut b) };
+            assert_eq!(a.pairs, b.pairs);
+            assert_eq!(a.pair_src, b.pair_src);
+            assert_eq!(a.walls, b.walls);
+            assert_eq!(a.pair_len, b.pair_len);
+            found += a.pairs.len();
+        }
+        assert!(found > n);
     }
 
     #[test]

@@ -168,7 +168,8 @@ impl ParticleStore {
     /// Reorder all arrays by `order` (new index k takes old index order[k]);
     /// `scratch` keeps its capacity, so repeated sorts do not allocate.
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
-        fn apply<T: Copy + Send + Sync>(v: &mut [T], order: &[u32], tmp: &mut Vec<T>) {
+        fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
+            assert_eq!(v.len(), order.len());
             tmp.clear();
             // the gather is the costly part (random reads); the indexed parallel
             // extend writes in place into the kept capacity
@@ -179,7 +180,9 @@ impl ParticleStore {
                     .with_min_len(4096)
                     .map(|&o| src[o as usize]),
             );
-            v.copy_from_slice(tmp);
+            // the buffers trade places instead of copying back: every array of a
+            // type passes through the one scratch buffer, all of them hold n
+            std::mem::swap(v, tmp);
         }
         let s = scratch;
         apply(&mut self.id, order, &mut s.u32s);
