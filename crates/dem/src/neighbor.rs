@@ -274,7 +274,7 @@ impl OldList<'_> {
     /// Index of the old pair of the old store indices (a, b), or [`NO_SOURCE`].
     /// The new run of a mostly repeats the old run of a in the same order, so
     /// `next` (the old entry after the previous match) is tried first.
-    #[inline]
+    #[inline(always)]
     fn pair_source(&self, a: usize, b: u32, next: &mut usize) -> u32 {
         let [st, len] = self.i_run[a];
         let (st, end) = (st as usize, (st + len) as usize);
@@ -507,6 +507,20 @@ fn scan_chunk_with<const AVX2: bool>(inp: &ScanInput, a: usize, b: usize, out: &
     // the cell holding slot a; its coordinates are then stepped, not divided
     let mut c = cs.partition_point(|&st| st as usize <= a) - 1;
     let (mut cx, mut cy, mut cz) = (c % nx, (c / nx) % ny, c / (nx * ny));
+    // first cell index of each stencil row that exists on the current x line
+    let line_rows = |cy: usize, cz: usize| {
+        let mut bases = [0usize; 4];
+        let mut n = 0;
+        for &(dy, dz) in STENCIL_ROWS.iter() {
+            let (y, z) = (cy as i64 + dy, cz as i64 + dz);
+            if y >= 0 && z >= 0 && y < ny as i64 && z < nz as i64 {
+                bases[n] = ((z as usize) * ny + y as usize) * nx;
+                n += 1;
+            }
+        }
+        (bases, n)
+    };
+    let (mut bases, mut n_rows) = line_rows(cy, cz);
     let mut slot = a;
     while slot < b {
         while cs[c + 1] as usize <= slot {
@@ -519,6 +533,7 @@ fn scan_chunk_with<const AVX2: bool>(inp: &ScanInput, a: usize, b: usize, out: &
                     cy = 0;
                     cz += 1;
                 }
+                (bases, n_rows) = line_rows(cy, cz);
             }
         }
         let cell_end = (cs[c + 1] as usize).min(b);
@@ -527,18 +542,10 @@ fn scan_chunk_with<const AVX2: bool>(inp: &ScanInput, a: usize, b: usize, out: &
         // ... then the four rows, in this order (the list order depends on it)
         let (x0, x1) = (cx.saturating_sub(1), (cx + 1).min(nx - 1));
         let mut rows = [(0usize, 0usize); 4];
-        let mut n_rows = 0;
         let mut in_rows = 0;
-        for &(dy, dz) in STENCIL_ROWS.iter() {
-            let (y, z) = (cy as i64 + dy, cz as i64 + dz);
-            if y < 0 || z < 0 || y >= ny as i64 || z >= nz as i64 {
-                continue;
-            }
-            let row = ((z as usize) * ny + y as usize) * nx;
-            let r = (cs[row + x0] as usize, cs[row + x1 + 1] as usize);
+        for (r, &row) in rows.iter_mut().zip(&bases[..n_rows]) {
+            *r = (cs[row + x0] as usize, cs[row + x1 + 1] as usize);
             in_rows += r.1 - r.0;
-            rows[n_rows] = r;
-            n_rows += 1;
         }
         // room for every stencil slot, plus one vector group of the AVX2 scan
         let most = own_end - slot + in_rows + PAD;
@@ -1094,15 +1101,16 @@ pub fn rebuild(
     if !sort {
         // runs in store order: store index k sits at slot slot_of[k]
         let (slot_of, sp, sw) = (&s.slot_of, &s.slot_pair_run, &s.slot_wall_run);
-        for (v, src) in [(&mut *i_run, sp), (&mut *wall_run, sw)] {
-            v.clear();
-            v.par_extend(
-                slot_of
-                    .par_iter()
-                    .with_min_len(4096)
-                    .map(|&slot| src[slot as usize]),
-            );
-        }
+        overwritten(i_run, n);
+        overwritten(wall_run, n);
+        i_run
+            .par_iter_mut()
+            .zip(wall_run.par_iter_mut())
+            .zip(slot_of.par_iter())
+            .with_min_len(4096)
+            .for_each(|((p, w), &slot)| {
+                (*p, *w) = (sp[slot as usize], sw[slot as usize]);
+            });
     }
     RebuildStats {
         pairs: list.pairs.len(),

@@ -451,8 +451,13 @@ impl Simulation {
         );
         self.rebuilds += 1;
         self.reference_position_m.clear();
-        self.reference_position_m
-            .extend_from_slice(&self.particles.position_m);
+        self.reference_position_m.par_extend(
+            self.particles
+                .position_m
+                .par_iter()
+                .with_min_len(4096)
+                .copied(),
+        );
         if sort && !self.clumps.is_empty() {
             self.clumps
                 .refresh_members(&self.particles.clump, &self.particles.id);
