@@ -76,7 +76,7 @@ pub struct PairBatch {
     pub torque_i_nm: [[f64; LANES]; 3],
     pub torque_j_nm: [[f64; LANES]; 3],
     /// Magnitudes μ_r F_n R of EDEM's rolling torque on i and j (applied per body
-    /// by the integrator), N·m.
+    /// by the integrator; 0 with [`BatchRolling::Relative`]), N·m.
     pub rolling_i_nm: [f64; LANES],
     pub rolling_j_nm: [f64; LANES],
     /// δ = R_i + R_j − distance, m (an output, for the caller's history rule).
