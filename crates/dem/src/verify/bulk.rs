@@ -267,10 +267,18 @@ pub fn statics_pile_rolling() -> Vec<Check> {
 /// A small cohesive settle (4096 spheres, JKR + rolling friction) for the
 /// determinism checks.
 fn determinism_case() -> Simulation {
-    determinism_case_with(crate::material::RollingModel::ConstantTorque)
+    determinism_case_of(
+        settle::Variant::Coh,
+        crate::material::RollingModel::ConstantTorque,
+    )
 }
 
-fn determinism_case_with(rolling: crate::material::RollingModel) -> Simulation {
+/// The same lattice with any variant: the non-cohesive ones run the batched
+/// contact kernel (EDEM and relative-spin rolling), the cohesive one the scalar law.
+fn determinism_case_of(
+    variant: settle::Variant,
+    rolling: crate::material::RollingModel,
+) -> Simulation {
     let data = settle::lattice(16, 16, 16, SEED);
     let cfg = SimConfig {
         models: crate::contact::ContactModels {
@@ -279,8 +287,35 @@ fn determinism_case_with(rolling: crate::material::RollingModel) -> Simulation {
         },
         ..SimConfig::default()
     };
-    settle::build(&data, settle::Variant::Coh, cfg).expect("valid case")
+    settle::build(&data, variant, cfg).expect("valid case")
 }
+
+/// The batched-kernel cases of the determinism checks: (label, variant, rolling, steps).
+fn batched_cases() -> [(
+    &'static str,
+    settle::Variant,
+    crate::material::RollingModel,
+    u64,
+); 2] {
+    use crate::material::RollingModel;
+    [
+        (
+            "_batched_edem",
+            settle::Variant::Soft,
+            RollingModel::ConstantTorque,
+            BATCHED_STEPS,
+        ),
+        (
+            "_batched_relative_rolling",
+            settle::Variant::Soft,
+            RollingModel::RelativeConstantTorque,
+            BATCHED_STEPS,
+        ),
+    ]
+}
+
+/// Long enough for the soft lattice to land and form contacts.
+const BATCHED_STEPS: u64 = 600;
 
 fn differing_bytes(a: &[u8], b: &[u8]) -> f64 {
     let d = a.iter().zip(b).filter(|(x, y)| x != y).count() + a.len().abs_diff(b.len());
@@ -302,7 +337,7 @@ pub fn determinism_threads() -> Vec<Check> {
     let (one, contacts) = run(1);
     let (two, _) = run(2);
     let (three, _) = run(3);
-    vec![
+    let mut rows = vec![
         Check::abs(
             "determinism_threads_1_vs_2",
             "bytes of the state that differ after 300 steps, 1 vs 2 threads",
@@ -327,23 +362,58 @@ pub fn determinism_threads() -> Vec<Check> {
             (contacts > 0) as u8 as f64,
             0.0,
         ),
-    ]
+    ];
+    for (label, variant, model, steps) in batched_cases() {
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("thread pool");
+            pool.install(|| {
+                let mut sim = determinism_case_of(variant, model);
+                sim.run(steps).expect("stable");
+                (sim.state_bytes(), sim.pair_contacts_touching())
+            })
+        };
+        let (one, contacts) = run(1);
+        let (two, _) = run(2);
+        rows.push(Check::abs(
+            &format!("determinism_threads{label}_1_vs_2"),
+            &format!("bytes of the state that differ after {steps} steps, 1 vs 2 threads"),
+            "bytes",
+            0.0,
+            differing_bytes(&one, &two),
+            0.0,
+        ));
+        rows.push(Check::abs(
+            &format!("determinism_threads{label}_contacts_present"),
+            "touching pairs at the end (must be > 0 for the check to mean anything)",
+            "1",
+            1.0,
+            (contacts > 0) as u8 as f64,
+            0.0,
+        ));
+    }
+    rows
 }
 
 pub fn determinism_restart() -> Vec<Check> {
     use crate::material::RollingModel;
     let mut rows = Vec::new();
-    for (label, model) in [
-        ("", RollingModel::ConstantTorque),
+    let scalar = [
+        ("", settle::Variant::Coh, RollingModel::ConstantTorque, 300),
         (
             "_elastic_plastic_rolling",
+            settle::Variant::Coh,
             RollingModel::ElasticPlastic { damping_ratio: 0.3 },
+            300,
         ),
-    ] {
-        let mut straight = determinism_case_with(model);
-        straight.run(300).expect("stable");
-        let mut first = determinism_case_with(model);
-        first.run(150).expect("stable");
+    ];
+    for (label, variant, model, steps) in scalar.into_iter().chain(batched_cases()) {
+        let mut straight = determinism_case_of(variant, model);
+        straight.run(steps).expect("stable");
+        let mut first = determinism_case_of(variant, model);
+        first.run(steps / 2).expect("stable");
         let dir =
             std::env::temp_dir().join(format!("soilbin-verify-{}{label}", std::process::id()));
         let _ = std::fs::create_dir_all(&dir);
@@ -352,10 +422,13 @@ pub fn determinism_restart() -> Vec<Check> {
         drop(first);
         let mut resumed = checkpoint::load(&path).expect("read checkpoint");
         let _ = std::fs::remove_dir_all(&dir);
-        resumed.run(150).expect("stable");
+        resumed.run(steps - steps / 2).expect("stable");
         rows.push(Check::abs(
             &format!("determinism_restart{label}"),
-            "bytes that differ: checkpoint at step 150 + resume to 300 vs uninterrupted 300",
+            &format!(
+                "bytes that differ: checkpoint at step {} + resume to {steps} vs uninterrupted {steps}",
+                steps / 2
+            ),
             "bytes",
             0.0,
             differing_bytes(&straight.state_bytes(), &resumed.state_bytes()),
