@@ -8,6 +8,16 @@
 //! does not allocate. Candidate generation is split into a fixed number of
 //! chunks (independent of the thread count) concatenated in order, so the list
 //! and therefore every force sum is the same for any number of threads.
+//!
+//! A rebuild: bounding box and cell of each particle (parallel) → counting sort
+//! into slot (cell) order → optional re-sort of the particle store → position,
+//! radius and body copied into slot-ordered arrays (structure of arrays) → per
+//! chunk, cell by cell, the 13-cell half stencil as 5 contiguous slot ranges,
+//! the distance test four slots at a time with AVX2 where the CPU has it (same
+//! operations per lane, so the same pairs as the scalar test), walls, and each
+//! new contact's history source in the old list → the chunks written in place
+//! into the new lists with their carried histories and runs (parallel), while
+//! the j side of the adjacency is built from the chunk outputs alongside.
 
 use std::mem::MaybeUninit;
 
