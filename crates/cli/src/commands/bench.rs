@@ -44,6 +44,11 @@ struct SettleArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Re-sort the particle store by cell every N neighbour rebuilds (memory
+    /// locality; 0 = never; default: the engine's). Changes the summation order,
+    /// so the last bits of the results.
+    #[arg(long, value_name = "N")]
+    sort_every_rebuilds: Option<u32>,
     /// Particle data file (gen_case.py format); default: generated with the peers' gen_case.py.
     #[arg(long, value_name = "FILE")]
     data: Option<PathBuf>,
@@ -175,6 +180,9 @@ fn settle_bench(a: SettleArgs) -> anyhow::Result<()> {
                 rolling,
                 ..Default::default()
             },
+            sort_every_rebuilds: a
+                .sort_every_rebuilds
+                .unwrap_or(dem::SimConfig::default().sort_every_rebuilds),
             ..dem::SimConfig::default()
         };
         let sim = dem::with_threads(a.threads, || settle::build(&data, variant, cfg))??;
@@ -264,6 +272,7 @@ fn settle_bench(a: SettleArgs) -> anyhow::Result<()> {
         "case": "settle",
         "variant": variant.name(),
         "rolling": format!("{:?}", sim.config.models.rolling),
+        "sort_every_rebuilds": sim.config.sort_every_rebuilds,
         "particles": n,
         "steps": steps_done,
         "threads": threads,

@@ -45,6 +45,11 @@ pub struct BladeArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Re-sort the particle store by cell every N neighbour rebuilds (memory
+    /// locality; 0 = never; default: the engine's). Changes the summation order,
+    /// so the last bits of the results.
+    #[arg(long, value_name = "N")]
+    sort_every_rebuilds: Option<u32>,
     /// soft (G = 1e6 Pa, the peers' case), stiff (G = 1e8 Pa) or coh (soft + JKR between particles).
     #[arg(long, default_value = "soft")]
     variant: String,
@@ -316,6 +321,9 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         // overlaps up to 11.4 %, floor overlaps up to 9.2 % of R
         start_overlap_limit_fraction: 0.15,
         rayleigh_fraction: a.rayleigh_fraction,
+        sort_every_rebuilds: a
+            .sort_every_rebuilds
+            .unwrap_or(dem::SimConfig::default().sort_every_rebuilds),
         ..dem::SimConfig::default()
     };
     let mut sim = dem::with_threads(a.threads, || build(&bed, variant, cfg, tool))?
@@ -424,6 +432,7 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         "case": "blade",
         "variant": variant.name(),
         "rolling": format!("{:?}", sim.config.models.rolling),
+        "sort_every_rebuilds": sim.config.sort_every_rebuilds,
         "particles": n,
         "bed_particles": bed_particles,
         "particles_deleted": deleted,
