@@ -271,6 +271,17 @@ struct Grid<'a> {
     nz: usize,
 }
 
+impl<'a> Grid<'a> {
+    fn new(cell_start: &'a [u32], [nx, ny, nz]: [usize; 3]) -> Self {
+        Grid {
+            cell_start,
+            nx,
+            ny,
+            nz,
+        }
+    }
+}
+
 /// The list before this rebuild, in the store order before the re-sort.
 #[derive(Clone, Copy)]
 struct OldList<'a> {
@@ -315,6 +326,18 @@ struct Sorted {
     z: Vec<f64>,
     r: Vec<f64>,
     body: Vec<u32>,
+}
+
+impl Sorted {
+    fn view(&self) -> SortedView<'_> {
+        SortedView {
+            x: &self.x,
+            y: &self.y,
+            z: &self.z,
+            r: &self.r,
+            body: &self.body,
+        }
+    }
 }
 
 /// Read-only view of [`Sorted`].
@@ -1001,19 +1024,8 @@ pub fn rebuild(
     let chunk_len = n.div_ceil(CHUNKS);
     {
         let inp = ScanInput {
-            grid: Grid {
-                cell_start: &s.cell_start,
-                nx,
-                ny,
-                nz,
-            },
-            q: SortedView {
-                x: &s.sorted.x,
-                y: &s.sorted.y,
-                z: &s.sorted.z,
-                r: &s.sorted.r,
-                body: &s.sorted.body,
-            },
+            grid: Grid::new(&s.cell_start, [nx, ny, nz]),
+            q: s.sorted.view(),
             order: &s.order,
             sorted: sort,
             walls,
@@ -1261,19 +1273,8 @@ mod tests {
         );
         let [nx, ny, nz] = s.dims;
         let inp = ScanInput {
-            grid: Grid {
-                cell_start: &s.cell_start,
-                nx,
-                ny,
-                nz,
-            },
-            q: SortedView {
-                x: &s.sorted.x,
-                y: &s.sorted.y,
-                z: &s.sorted.z,
-                r: &s.sorted.r,
-                body: &s.sorted.body,
-            },
+            grid: Grid::new(&s.cell_start, [nx, ny, nz]),
+            q: s.sorted.view(),
             order: &s.order,
             sorted: false,
             walls: &walls,

@@ -322,18 +322,26 @@ fn differing_bytes(a: &[u8], b: &[u8]) -> f64 {
     d as f64
 }
 
+/// Run `sim()` for `steps` steps on a pool of `threads` threads: (state bytes,
+/// touching pairs at the end).
+fn run_on_threads(
+    threads: usize,
+    sim: impl Fn() -> Simulation + Sync,
+    steps: u64,
+) -> (Vec<u8>, usize) {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("thread pool");
+    pool.install(|| {
+        let mut sim = sim();
+        sim.run(steps).expect("stable");
+        (sim.state_bytes(), sim.pair_contacts_touching())
+    })
+}
+
 pub fn determinism_threads() -> Vec<Check> {
-    let run = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .expect("thread pool");
-        pool.install(|| {
-            let mut sim = determinism_case();
-            sim.run(300).expect("stable");
-            (sim.state_bytes(), sim.pair_contacts_touching())
-        })
-    };
+    let run = |threads: usize| run_on_threads(threads, determinism_case, 300);
     let (one, contacts) = run(1);
     let (two, _) = run(2);
     let (three, _) = run(3);
@@ -364,17 +372,8 @@ pub fn determinism_threads() -> Vec<Check> {
         ),
     ];
     for (label, variant, model, steps) in batched_cases() {
-        let run = |threads: usize| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .expect("thread pool");
-            pool.install(|| {
-                let mut sim = determinism_case_of(variant, model);
-                sim.run(steps).expect("stable");
-                (sim.state_bytes(), sim.pair_contacts_touching())
-            })
-        };
+        let run =
+            |threads: usize| run_on_threads(threads, || determinism_case_of(variant, model), steps);
         let (one, contacts) = run(1);
         let (two, _) = run(2);
         rows.push(Check::abs(
