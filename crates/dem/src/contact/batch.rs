@@ -123,6 +123,12 @@ impl Default for PairBatch {
     }
 }
 
+/// Lane `l` of a structure-of-arrays vector.
+#[inline]
+fn lane(v: &[[f64; LANES]; 3], l: usize) -> DVec3 {
+    DVec3::new(v[0][l], v[1][l], v[2][l])
+}
+
 /// One sphere pair's state, as [`PairBatch::push`] takes it.
 #[derive(Clone, Copy, Debug)]
 pub struct BatchInput {
@@ -215,29 +221,17 @@ impl PairBatch {
 
     #[inline]
     pub fn force_i(&self, l: usize) -> DVec3 {
-        DVec3::new(
-            self.force_i_n[0][l],
-            self.force_i_n[1][l],
-            self.force_i_n[2][l],
-        )
+        lane(&self.force_i_n, l)
     }
 
     #[inline]
     pub fn torque_i(&self, l: usize) -> DVec3 {
-        DVec3::new(
-            self.torque_i_nm[0][l],
-            self.torque_i_nm[1][l],
-            self.torque_i_nm[2][l],
-        )
+        lane(&self.torque_i_nm, l)
     }
 
     #[inline]
     pub fn torque_j(&self, l: usize) -> DVec3 {
-        DVec3::new(
-            self.torque_j_nm[0][l],
-            self.torque_j_nm[1][l],
-            self.torque_j_nm[2][l],
-        )
+        lane(&self.torque_j_nm, l)
     }
 
     #[inline]
@@ -252,11 +246,7 @@ impl PairBatch {
 
     #[inline]
     pub fn tangential(&self, l: usize) -> DVec3 {
-        DVec3::new(
-            self.tangential_m[0][l],
-            self.tangential_m[1][l],
-            self.tangential_m[2][l],
-        )
+        lane(&self.tangential_m, l)
     }
 
     /// Evaluate the first `len` lanes (non-cohesive Hertz–Mindlin + the rolling
