@@ -94,16 +94,16 @@ fn bench(c: &mut Criterion) {
             rolling,
             ..ContactModels::default()
         };
-        let kin: Vec<_> = pairs.iter().map(|x| x.kinematics()).collect();
         g.bench_function(name, |b| {
             b.iter(|| {
                 let mut sum = DVec3::ZERO;
-                for (k, x) in kin.iter().zip(&pairs) {
+                for x in &pairs {
                     let old = ContactHistory {
                         tangential_m: x.tangential_m,
                         ..Default::default()
                     };
-                    let (f, _) = evaluate(&p, &models, k, &old, dt);
+                    // the kinematics are part of the batched kernel, so time them here too
+                    let (f, _) = evaluate(&p, &models, &x.kinematics(), &old, dt);
                     sum += f.force_i_n;
                 }
                 sum
