@@ -5,6 +5,7 @@
 //! [`sim`]; contact laws are pure functions in [`contact`]; the verification
 //! suite that `soilbin verify` and the tests both run is [`verify`].
 
+pub mod awake;
 pub mod checkpoint;
 pub mod clump;
 pub mod contact;
@@ -23,6 +24,7 @@ pub mod tool;
 pub mod verify;
 pub mod wall;
 
+pub use awake::with_workers_awake;
 pub use contact::{ContactKind, ContactModels};
 pub use error::{DemError, Result};
 pub use material::{CohesionModel, Interaction, Material, MaterialTable, RollingModel};

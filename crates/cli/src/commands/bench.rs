@@ -220,39 +220,42 @@ fn settle_bench(a: SettleArgs) -> anyhow::Result<()> {
     let t_loop = Instant::now();
     let mut output_s = 0.0;
     let result: anyhow::Result<()> = dem::with_threads(a.threads, || {
-        if let Some(s) = series.as_mut() {
-            s.write_frame(&sim)?;
-        }
-        if let Some(c) = csv.as_mut() {
-            c.record(&sim)?;
-        }
-        for k in 1..=a.steps {
-            sim.step_once()?;
-            let t_out = Instant::now();
-            if k % every == 0 || k == a.steps {
-                if let Some(s) = series.as_mut() {
-                    s.write_frame(&sim)?;
-                }
-                if let Some(c) = csv.as_mut() {
-                    c.record(&sim)?;
-                }
+        // the other workers busy-wait between the step's parallel regions
+        dem::with_workers_awake(|| {
+            if let Some(s) = series.as_mut() {
+                s.write_frame(&sim)?;
             }
-            if let Some(ck) = &a.checkpoint {
-                if (a.checkpoint_every > 0 && k % a.checkpoint_every == 0) || k == a.steps {
-                    dem::checkpoint::save(&sim, ck)?;
-                }
-                if dem::interrupt::requested() {
-                    dem::checkpoint::save(&sim, ck)?;
-                    bail!(
-                        "interrupted at step {}: checkpoint written to {}",
-                        sim.step,
-                        ck.display()
-                    );
-                }
+            if let Some(c) = csv.as_mut() {
+                c.record(&sim)?;
             }
-            output_s += t_out.elapsed().as_secs_f64();
-        }
-        Ok(())
+            for k in 1..=a.steps {
+                sim.step_once()?;
+                let t_out = Instant::now();
+                if k % every == 0 || k == a.steps {
+                    if let Some(s) = series.as_mut() {
+                        s.write_frame(&sim)?;
+                    }
+                    if let Some(c) = csv.as_mut() {
+                        c.record(&sim)?;
+                    }
+                }
+                if let Some(ck) = &a.checkpoint {
+                    if (a.checkpoint_every > 0 && k % a.checkpoint_every == 0) || k == a.steps {
+                        dem::checkpoint::save(&sim, ck)?;
+                    }
+                    if dem::interrupt::requested() {
+                        dem::checkpoint::save(&sim, ck)?;
+                        bail!(
+                            "interrupted at step {}: checkpoint written to {}",
+                            sim.step,
+                            ck.display()
+                        );
+                    }
+                }
+                output_s += t_out.elapsed().as_secs_f64();
+            }
+            Ok(())
+        })
     })?;
     let wall_s = t_loop.elapsed().as_secs_f64();
     result.with_context(|| "settle run stopped (last frame and checkpoint kept)")?;

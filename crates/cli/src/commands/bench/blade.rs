@@ -356,35 +356,38 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
     let start_step = sim.step;
     let cpu0 = process_cpu_s();
     let t_loop = Instant::now();
-    dem::with_threads(a.threads, || -> anyhow::Result<()> {
-        for k in 1..=a.steps {
-            sim.step_once()?;
-            if k % every == 0 {
-                let t_out = Instant::now();
-                let tool = blade_state(&sim);
-                let (lo, hi) = (tool.lo_m, tool.hi_m);
-                // a centre inside the blade means a sphere went through a face
-                let inside = sim
-                    .particles
-                    .position_m
-                    .iter()
-                    .filter(|x| {
-                        let x = x.to_array();
-                        (0..3).all(|k| x[k] > lo[k] && x[k] < hi[k])
-                    })
-                    .count();
-                inside_max = inside_max.max(inside);
-                samples.push(ForceSample {
-                    step: k,
-                    time_s: k as f64 * dt,
-                    force_n: tool.load.force_n.to_array(),
-                    contacts: tool.load.contacts,
-                    blade_x_m: tool.origin_m[0],
-                });
-                output_s += t_out.elapsed().as_secs_f64();
+    dem::with_threads(a.threads, || {
+        // the other workers busy-wait between the step's parallel regions
+        dem::with_workers_awake(|| -> anyhow::Result<()> {
+            for k in 1..=a.steps {
+                sim.step_once()?;
+                if k % every == 0 {
+                    let t_out = Instant::now();
+                    let tool = blade_state(&sim);
+                    let (lo, hi) = (tool.lo_m, tool.hi_m);
+                    // a centre inside the blade means a sphere went through a face
+                    let inside = sim
+                        .particles
+                        .position_m
+                        .iter()
+                        .filter(|x| {
+                            let x = x.to_array();
+                            (0..3).all(|k| x[k] > lo[k] && x[k] < hi[k])
+                        })
+                        .count();
+                    inside_max = inside_max.max(inside);
+                    samples.push(ForceSample {
+                        step: k,
+                        time_s: k as f64 * dt,
+                        force_n: tool.load.force_n.to_array(),
+                        contacts: tool.load.contacts,
+                        blade_x_m: tool.origin_m[0],
+                    });
+                    output_s += t_out.elapsed().as_secs_f64();
+                }
             }
-        }
-        Ok(())
+            Ok(())
+        })
     })??;
     let wall_s = t_loop.elapsed().as_secs_f64();
     let cpu_s = cpu0.zip(process_cpu_s()).map(|(a, b)| b - a);
