@@ -35,12 +35,17 @@ impl Drop for Stop {
 /// the caller owns and fills with one job at a time, as [`crate::with_threads`]
 /// gives: a worker of the pool that is inside another job when the spinning
 /// starts would, once it picks the spinning loop up, stay in it until `f` ends.
-/// Outside a pool, or with one thread, `f` simply runs.
+/// Outside a pool, with one thread, or with more threads than cores, `f`
+/// simply runs.
 pub fn with_workers_awake<R>(f: impl FnOnce() -> R) -> R {
     let Some(me) = rayon::current_thread_index() else {
         return f();
     };
-    if rayon::current_num_threads() < 2 {
+    // with more threads than cores, a spinning worker would take a core from
+    // one with work (3 threads on the 2-vCPU VM:
+    // the 20k settle took 23.8 s against 6.6 s on two)
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    if rayon::current_num_threads() < 2 || rayon::current_num_threads() > cores {
         return f();
     }
     let guard = Stop {
@@ -74,7 +79,7 @@ mod tests {
     #[test]
     fn parallel_work_gives_the_same_result_with_workers_awake_and_they_stop() {
         let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(3)
+            .num_threads(2)
             .build()
             .unwrap();
         let sum = |v: &[u64]| v.par_iter().map(|x| x * x).sum::<u64>();
@@ -84,7 +89,7 @@ mod tests {
         assert_eq!(awake, Some(plain));
         // the workers are free again: a broadcast reaches every one of them
         let seen = pool.broadcast(|ctx| ctx.index());
-        assert_eq!(seen, vec![0, 1, 2]);
+        assert_eq!(seen, vec![0, 1]);
         // outside a pool it just runs
         assert_eq!(with_workers_awake(|| 7), 7);
     }

@@ -58,7 +58,8 @@ pub struct ContactList {
 /// Where each particle's contacts sit, for the fixed-order gather. The pair
 /// list is grouped by body i (candidates are pushed particle by particle) and the
 /// wall list by particle, so those are runs `[start, len]`; the pairs where a
-/// particle is body j are a CSR list of pair indices.
+/// particle is body j are a CSR list of pair indices, in the contact stage's
+/// visiting order (particles in store order, runs in list order).
 #[derive(Clone, Debug, Default)]
 pub struct Adjacency {
     pub i_run: Vec<[u32; 2]>,
@@ -71,6 +72,11 @@ pub struct Adjacency {
     /// the pair was apart (its side is then not written, and the gather skips it).
     pub j_live: Vec<u8>,
     cursor: Vec<u32>,
+    /// The j side (`j_start` … `j_live`) describes the current list. A rebuild
+    /// on one thread leaves it out: the contact stage then hands body j its
+    /// share directly, and builds it only if it runs on more threads
+    /// ([`Adjacency::ensure_j_side`]).
+    pub j_built: bool,
 }
 
 impl Adjacency {
@@ -99,32 +105,37 @@ impl Adjacency {
         }
         runs(&mut self.i_run, n_particles, pairs.iter().map(|p| p.i));
         runs(&mut self.wall_run, n_particles, walls.iter().map(|w| w.i));
-        self.j_start.clear();
-        self.j_start.resize(n_particles + 1, 0);
-        for p in pairs {
-            self.j_start[p.j as usize + 1] += 1;
+        let visit = visiting_order(&self.i_run, pairs);
+        build_j_side(
+            n_particles,
+            pairs.len(),
+            visit,
+            &mut self.j_start,
+            &mut self.j_entries,
+            &mut self.j_slot,
+            &mut self.j_live,
+            &mut self.cursor,
+        );
+        self.j_built = true;
+    }
+
+    /// Build the j side for `pairs` (the current list) if a rebuild left it out.
+    pub fn ensure_j_side(&mut self, pairs: &[PairEntry]) {
+        if self.j_built {
+            return;
         }
-        for k in 0..n_particles {
-            self.j_start[k + 1] += self.j_start[k];
-        }
-        self.j_entries.clear();
-        headroom(&mut self.j_entries, pairs.len());
-        self.j_entries.resize(pairs.len(), 0);
-        self.j_slot.clear();
-        headroom(&mut self.j_slot, pairs.len());
-        self.j_slot.resize(pairs.len(), 0);
-        self.j_live.clear();
-        headroom(&mut self.j_live, pairs.len());
-        self.j_live.resize(pairs.len(), 0);
-        let cursor = &mut self.cursor;
-        cursor.clear();
-        cursor.extend_from_slice(&self.j_start[..n_particles]);
-        for (k, p) in pairs.iter().enumerate() {
-            let c = &mut cursor[p.j as usize];
-            self.j_entries[*c as usize] = k as u32;
-            self.j_slot[k] = *c;
-            *c += 1;
-        }
+        let visit = visiting_order(&self.i_run, pairs);
+        build_j_side(
+            self.i_run.len(),
+            pairs.len(),
+            visit,
+            &mut self.j_start,
+            &mut self.j_entries,
+            &mut self.j_slot,
+            &mut self.j_live,
+            &mut self.cursor,
+        );
+        self.j_built = true;
     }
 
     pub fn reserve(&mut self, particles: usize, pairs: usize) {
@@ -805,13 +816,16 @@ fn fill(chunks: &[ChunkOut], out: FillOut, old: OldHistory) {
     assert_eq!(at as usize, out.wall_base as usize + c.walls.len());
 }
 
-/// The j side of the adjacency (CSR of pair indices by body j, ascending) from
-/// the chunks' pairs, which are the new list in order.
+/// The j side of the adjacency: per body j, the pairs where it is body j (CSR),
+/// in the order the contact stage visits them (`visit` gives (pair index, j)
+/// for every pair in that order: particles in store order, each one's run as
+/// body i in list order). The gather sums body j's shares in this order, which
+/// is also the order a one-thread contact stage adds them directly.
 #[allow(clippy::too_many_arguments)]
-fn build_j_side(
+fn build_j_side<I: Iterator<Item = (u32, u32)> + Clone>(
     n: usize,
     n_pairs: usize,
-    chunks: &[ChunkOut],
+    visit: I,
     j_start: &mut Vec<u32>,
     j_entries: &mut Vec<u32>,
     j_slot: &mut Vec<u32>,
@@ -820,10 +834,8 @@ fn build_j_side(
 ) {
     j_start.clear();
     j_start.resize(n + 1, 0);
-    for c in chunks {
-        for p in &c.pairs {
-            j_start[p.j as usize + 1] += 1;
-        }
+    for (_, j) in visit.clone() {
+        j_start[j as usize + 1] += 1;
     }
     for k in 0..n {
         j_start[k + 1] += j_start[k];
@@ -836,16 +848,23 @@ fn build_j_side(
     j_live.resize(n_pairs, 0);
     cursor.clear();
     cursor.extend_from_slice(&j_start[..n]);
-    let mut k = 0;
-    for c in chunks {
-        for (p, slot) in c.pairs.iter().zip(&mut j_slot[k..k + c.pairs.len()]) {
-            let at = &mut cursor[p.j as usize];
-            j_entries[*at as usize] = k as u32;
-            *slot = *at;
-            *at += 1;
-            k += 1;
-        }
+    for (k, j) in visit {
+        let at = &mut cursor[j as usize];
+        j_entries[*at as usize] = k;
+        j_slot[k as usize] = *at;
+        *at += 1;
     }
+}
+
+/// (pair index, j) of every pair in the contact stage's visiting order.
+fn visiting_order<'a>(
+    i_run: &'a [[u32; 2]],
+    pairs: &'a [PairEntry],
+) -> impl Iterator<Item = (u32, u32)> + Clone + 'a {
+    i_run
+        .iter()
+        .flat_map(|&[a, len]| a..a + len)
+        .map(|k| (k, pairs[k as usize].j))
 }
 
 /// `v` at length `len` for a caller that overwrites every element: only the
@@ -1067,6 +1086,8 @@ pub fn rebuild(
         wall_rolling: &s.prev_wall_rolling,
         rolling,
     };
+    // one thread: the contact stage needs no j side (see `Adjacency::j_built`)
+    let with_j_side = rayon::current_num_threads() > 1;
     let Adjacency {
         i_run,
         wall_run,
@@ -1075,7 +1096,9 @@ pub fn rebuild(
         j_slot,
         j_live,
         cursor,
+        j_built,
     } = adjacency;
+    *j_built = with_j_side;
     // the runs go straight to store order when the store is in slot order
     let (pair_run, wall_run_slots) = if sort {
         (&mut *i_run, &mut *wall_run)
@@ -1098,15 +1121,25 @@ pub fn rebuild(
         wall_base: 0,
     };
     let chunks = &s.chunks;
-    // the j side (a sequential scatter) overlaps the parallel fill
-    rayon::join(
-        || fill(chunks, out, old),
-        || {
-            build_j_side(
-                n, n_pairs, chunks, j_start, j_entries, j_slot, j_live, cursor,
-            )
-        },
-    );
+    if sort && with_j_side {
+        // store order is slot order, so the chunks' order is the visiting order:
+        // the j side (a sequential scatter) overlaps the parallel fill
+        let visit = chunks
+            .iter()
+            .flat_map(|c| c.pairs.iter())
+            .enumerate()
+            .map(|(k, p)| (k as u32, p.j));
+        rayon::join(
+            || fill(chunks, out, old),
+            || {
+                build_j_side(
+                    n, n_pairs, visit, j_start, j_entries, j_slot, j_live, cursor,
+                )
+            },
+        );
+    } else {
+        fill(chunks, out, old);
+    }
     // SAFETY: `fill` wrote every element of each room: the chunks partition the
     // lists (the sizes were summed from the same chunks), and each leaf writes
     // all of its chunk's contacts (asserted there).
@@ -1133,6 +1166,12 @@ pub fn rebuild(
             .for_each(|((p, w), &slot)| {
                 (*p, *w) = (sp[slot as usize], sw[slot as usize]);
             });
+    }
+    if with_j_side && !sort {
+        let visit = visiting_order(i_run, &list.pairs);
+        build_j_side(
+            n, n_pairs, visit, j_start, j_entries, j_slot, j_live, cursor,
+        );
     }
     RebuildStats {
         pairs: list.pairs.len(),
@@ -1186,6 +1225,9 @@ mod tests {
 
     /// Checks the list against a brute-force search and the adjacency against the list.
     fn check(p: &ParticleStore, walls: &[Wall], list: &ContactList, adj: &Adjacency, extra: f64) {
+        // a one-thread rebuild leaves the j side to the contact stage
+        let mut adj = adj.clone();
+        adj.ensure_j_side(&list.pairs);
         let n = p.len();
         let mut want = Vec::new();
         for a in 0..n {
@@ -1234,7 +1276,12 @@ mod tests {
                 .all(|e| e.i as usize == k));
             at += adj.i_run[k][1] as usize;
             wat += adj.wall_run[k][1] as usize;
-            let js: Vec<u32> = (0..list.pairs.len() as u32)
+            // in visiting order: particles in store order, each run in list order
+            let js: Vec<u32> = (0..n)
+                .flat_map(|i| {
+                    let [a, len] = adj.i_run[i];
+                    a..a + len
+                })
                 .filter(|&q| list.pairs[q as usize].j as usize == k)
                 .collect();
             let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);

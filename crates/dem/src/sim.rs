@@ -69,6 +69,20 @@ impl Default for SimConfig {
     }
 }
 
+/// Body j's shares of the pair contacts when the contact stage runs on one
+/// thread: summed straight into these per-particle sums (no j-ordered buffer to
+/// write and read back), in the visiting order, which is the order in which the
+/// gather sums the j-ordered buffer otherwise, so the bits are the same for any
+/// thread count. The gather reads and zeroes them.
+#[derive(Clone, Debug, Default)]
+struct DirectJ {
+    force_n: Vec<DVec3>,
+    torque_nm: Vec<DVec3>,
+    rolling_nm: Vec<f64>,
+    /// The last contact stage used these (one thread), not `pair_j_side`.
+    used: bool,
+}
+
 /// What a pair contact hands to body j, stored in j order so the gather reads
 /// it sequentially.
 #[derive(Clone, Copy, Debug, Default)]
@@ -190,6 +204,7 @@ pub struct Simulation {
     adjacency: Adjacency,
     scratch: NeighborScratch,
     pair_j_side: Vec<JSide>,
+    direct_j: DirectJ,
     wall_forces: Vec<ContactForces>,
     /// Force, torque and EDEM rolling moment of the tools on each particle this
     /// step (zero off the tools; added in the gather).
@@ -353,6 +368,7 @@ impl Simulation {
             adjacency: Adjacency::default(),
             scratch: NeighborScratch::default(),
             pair_j_side: Vec::new(),
+            direct_j: DirectJ::default(),
             wall_forces: Vec::new(),
             // per-particle tool buffers only when there are tools (56 B a particle)
             tool_force_n: vec![DVec3::ZERO; if has_tools { n } else { 0 }],
@@ -361,7 +377,6 @@ impl Simulation {
         };
         // room for a dense packing (about 3.5 candidates per sphere in a half list)
         neighbor::reserve(&mut sim.contacts, &mut sim.scratch, 5 * n + 1024, n + 64);
-        sim.pair_j_side.reserve(5 * n + 1024);
         sim.adjacency.reserve(n, 5 * n + 1024);
         sim.rebuild_neighbors(true);
         if let Some((a, b, frac)) = sim.worst_pair_overlap() {
@@ -415,6 +430,7 @@ impl Simulation {
             adjacency: Adjacency::default(),
             scratch: NeighborScratch::default(),
             pair_j_side: Vec::new(),
+            direct_j: DirectJ::default(),
             wall_forces: Vec::new(),
             tool_force_n: Vec::new(),
             tool_torque_nm: Vec::new(),
@@ -429,8 +445,6 @@ impl Simulation {
         sim.clumps
             .refresh_members(&sim.particles.clump, &sim.particles.id);
         sim.adjacency.build(sim.particles.len(), &sim.contacts);
-        sim.pair_j_side
-            .resize(sim.contacts.pairs.len(), JSide::default());
         sim.wall_forces
             .resize(sim.contacts.walls.len(), ContactForces::default());
         sim
@@ -478,8 +492,8 @@ impl Simulation {
                 .refresh_members(&self.particles.clump, &self.particles.id);
         }
         self.scan_tools(true);
-        self.pair_j_side
-            .resize(self.contacts.pairs.len(), JSide::default());
+        // (the j-ordered buffer is sized by the contact stage, which needs it
+        // only with more than one thread)
         self.wall_forces
             .resize(self.contacts.walls.len(), ContactForces::default());
     }
@@ -586,6 +600,24 @@ impl Simulation {
     }
 
     fn compute_contact_forces(&mut self) {
+        let direct = rayon::current_num_threads() == 1;
+        let n = self.particles.len();
+        let n_pairs = self.contacts.pairs.len();
+        if direct {
+            let d = &mut self.direct_j;
+            if d.force_n.len() != n {
+                // zero, and kept zero by the gather
+                d.force_n = vec![DVec3::ZERO; n];
+                d.torque_nm = vec![DVec3::ZERO; n];
+                d.rolling_nm = vec![0.0; n];
+            }
+        } else {
+            self.adjacency.ensure_j_side(&self.contacts.pairs);
+            if self.pair_j_side.len() != n_pairs {
+                self.pair_j_side.resize(n_pairs, JSide::default());
+            }
+        }
+        self.direct_j.used = direct;
         let mats = &self.materials;
         let models = self.config.models;
         let dt = self.dt_s;
@@ -625,14 +657,38 @@ impl Simulation {
         let list = &mut self.contacts;
         let pairs = &list.pairs;
         assert!(
-            j_slot.len() == pairs.len()
-                && j_live.len() == pairs.len()
+            (direct
+                || (j_slot.len() == pairs.len()
+                    && j_live.len() == pairs.len()
+                    && self.pair_j_side.len() == pairs.len()))
                 && list.pair_history.len() == pairs.len()
-                && self.pair_j_side.len() == pairs.len()
                 && (!epsd || list.pair_rolling.len() == pairs.len())
         );
         let j_side = Disjoint::new(&mut self.pair_j_side);
         let live = Disjoint::new(j_live);
+        let j_slots: &[u32] = if direct { &[] } else { j_slot };
+        let (direct_force, direct_torque, direct_rolling) = (
+            Disjoint::new(&mut self.direct_j.force_n),
+            Disjoint::new(&mut self.direct_j.torque_nm),
+            Disjoint::new(&mut self.direct_j.rolling_nm),
+        );
+        // SAFETY (both closures): pair k and its slot belong to one particle's run,
+        // which one task handles; body j's direct sums are only used on one thread
+        let hand_to_j = |slot: usize, j: usize, side: JSide| unsafe {
+            if direct {
+                *direct_force.get_mut(j) -= side.force_i_n;
+                *direct_torque.get_mut(j) += side.torque_j_nm;
+                *direct_rolling.get_mut(j) += side.rolling_j_nm;
+            } else {
+                live.write(slot, 1);
+                j_side.write(slot, side);
+            }
+        };
+        let apart = |slot: usize| {
+            if !direct {
+                unsafe { live.write(slot, 0) };
+            }
+        };
         let history = Disjoint::new(&mut list.pair_history);
         let rolling_springs = Disjoint::new(&mut list.pair_rolling);
         let scalar_particle = |i: usize| {
@@ -644,7 +700,8 @@ impl Simulation {
             let (ri, mi, mat_i) = (rad[i], mass[i], mat[i] as usize);
             for k in a as usize..(a + len) as usize {
                 let j = pairs[k].j as usize;
-                let slot = j_slot[k] as usize;
+                // (no j slots with one thread: body j's share goes straight to it)
+                let slot = if direct { 0 } else { j_slot[k] as usize };
                 // SAFETY: the runs of `i_run` partition the pair list (checked when
                 // the adjacency is built) and `j_slot` is a permutation, so pair k
                 // and slot `slot` belong to this particle's run only.
@@ -655,7 +712,7 @@ impl Simulation {
                 let rj = rad[j];
                 let sum = ri + rj;
                 if params.surface_energy_j_per_m2 == 0.0 && dist2 >= sum * sum {
-                    unsafe { live.write(slot, 0) };
+                    apart(slot);
                     // most candidates are apart: write the history only if it holds something
                     if h.is_active() {
                         *h = StoredHistory::default();
@@ -694,17 +751,15 @@ impl Simulation {
                 };
                 let old = h.with_rolling(old_roll);
                 let (f, nh) = contact::evaluate(params, &models, &kin, &old, dt);
-                unsafe {
-                    live.write(slot, 1);
-                    j_side.write(
-                        slot,
-                        JSide {
-                            force_i_n: f.force_i_n,
-                            torque_j_nm: f.torque_j_nm,
-                            rolling_j_nm: f.rolling_j_nm,
-                        },
-                    )
-                };
+                hand_to_j(
+                    slot,
+                    j,
+                    JSide {
+                        force_i_n: f.force_i_n,
+                        torque_j_nm: f.torque_j_nm,
+                        rolling_j_nm: f.rolling_j_nm,
+                    },
+                );
                 force += f.force_i_n;
                 torque += f.torque_i_nm;
                 rolling += f.rolling_i_nm;
@@ -749,16 +804,16 @@ impl Simulation {
                                 let k = b.pair[l] as usize;
                                 // SAFETY: pair k and its slot belong to particle q's run,
                                 // which only this task handles (see the scalar path)
+                                hand_to_j(
+                                    b.slot[l] as usize,
+                                    pairs[k].j as usize,
+                                    JSide {
+                                        force_i_n: f,
+                                        torque_j_nm: b.torque_j(l),
+                                        rolling_j_nm: b.rolling_j(l),
+                                    },
+                                );
                                 unsafe {
-                                    live.write(b.slot[l] as usize, 1);
-                                    j_side.write(
-                                        b.slot[l] as usize,
-                                        JSide {
-                                            force_i_n: f,
-                                            torque_j_nm: b.torque_j(l),
-                                            rolling_j_nm: b.rolling_j(l),
-                                        },
-                                    );
                                     let h = history.get_mut(k);
                                     *h = StoredHistory {
                                         tangential_m: b.tangential(l),
@@ -794,8 +849,8 @@ impl Simulation {
                         let (ri, mi, mat_i) = (rad[i], mass[i], mat[i] as usize);
                         for k in a as usize..(a + len) as usize {
                             let j = pairs[k].j as usize;
-                            let slot = j_slot[k] as usize;
-                            prefetch(pos, pairs, j_slot, &j_side, k + PREFETCH_AHEAD);
+                            let slot = if direct { 0 } else { j_slot[k] as usize };
+                            prefetch(pos, pairs, j_slots, &j_side, k + PREFETCH_AHEAD);
                             // SAFETY: as in the scalar path
                             let h = unsafe { history.get_mut(k) };
                             let d = xi - pos[j];
@@ -803,7 +858,7 @@ impl Simulation {
                             let rj = rad[j];
                             let sum = ri + rj;
                             if dist2 >= sum * sum {
-                                unsafe { live.write(slot, 0) };
+                                apart(slot);
                                 if h.is_active() {
                                     *h = StoredHistory::default();
                                 }
@@ -939,6 +994,12 @@ impl Simulation {
         let p = &mut self.particles;
         let adj = &self.adjacency;
         let pjs = &self.pair_j_side;
+        let direct = self.direct_j.used;
+        let (direct_force, direct_torque, direct_rolling) = (
+            Disjoint::new(&mut self.direct_j.force_n),
+            Disjoint::new(&mut self.direct_j.torque_nm),
+            Disjoint::new(&mut self.direct_j.rolling_nm),
+        );
         let wf = &self.wall_forces;
         let half = if kick { 0.5 * self.dt_s } else { 0.0 };
         // time until the next force evaluation sees the spin (EDEM rolling torque)
@@ -965,18 +1026,33 @@ impl Simulation {
             .for_each(|(k, (((((((f, t), v), w), m), ii), c), moment))| {
                 // fixed order: weight + pairs as body i (summed by the contact
                 // stage), pairs as body j, walls, tools
-                let mut force = *f;
-                let mut torque = *t;
-                let mut rolling = *moment;
-                let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
-                // an apart pair's side was not written (it would be zero)
-                for (c, &on) in pjs[s0..s1].iter().zip(&adj.j_live[s0..s1]) {
-                    if on != 0 {
-                        force -= c.force_i_n;
-                        torque += c.torque_j_nm;
-                        rolling += c.rolling_j_nm;
+                // body j's shares summed from zero in the visiting order: by the
+                // one-thread contact stage itself, or here from the j-ordered buffer
+                let (force_j, torque_j, rolling_j) = if direct {
+                    // SAFETY: element k is this particle's only (one task per particle)
+                    unsafe {
+                        (
+                            std::mem::take(direct_force.get_mut(k)),
+                            std::mem::take(direct_torque.get_mut(k)),
+                            std::mem::take(direct_rolling.get_mut(k)),
+                        )
                     }
-                }
+                } else {
+                    let (mut fj, mut tj, mut rj) = (DVec3::ZERO, DVec3::ZERO, 0.0);
+                    let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
+                    // an apart pair's side was not written (it would be zero)
+                    for (c, &on) in pjs[s0..s1].iter().zip(&adj.j_live[s0..s1]) {
+                        if on != 0 {
+                            fj -= c.force_i_n;
+                            tj += c.torque_j_nm;
+                            rj += c.rolling_j_nm;
+                        }
+                    }
+                    (fj, tj, rj)
+                };
+                let mut force = *f + force_j;
+                let mut torque = *t + torque_j;
+                let mut rolling = *moment + rolling_j;
                 let [a, n] = adj.wall_run[k];
                 for c in &wf[a as usize..(a + n) as usize] {
                     force += c.force_i_n;
