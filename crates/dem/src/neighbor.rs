@@ -816,13 +816,27 @@ fn fill(chunks: &[ChunkOut], out: FillOut, old: OldHistory) {
     assert_eq!(at as usize, out.wall_base as usize + c.walls.len());
 }
 
-/// The j side of the adjacency: per body j, the pairs where it is body j (CSR),
-/// in the order the contact stage visits them (`visit` gives (pair index, j)
-/// for every pair in that order: particles in store order, each one's run as
-/// body i in list order). The gather sums body j's shares in this order, which
-/// is also the order a one-thread contact stage adds them directly.
+/// log2 of the length of a contact block: the contact stage runs one task per
+/// block of consecutive particles (store order). A pair whose two bodies lie
+/// in the same block hands body j its share directly (that task owns both), so
+/// only pairs across blocks go through the j side. The length depends only on
+/// the particle count (about an eighth of it, a power of two, at least 256), so
+/// the sums are the same for any thread count.
+pub fn contact_block_shift(n: usize) -> u32 {
+    n.div_ceil(8).max(256).next_power_of_two().trailing_zeros()
+}
+
+/// `j_slot` of a pair inside one contact block (it has no j-side slot).
+pub const NO_SLOT: u32 = u32::MAX;
+
+/// The j side of the adjacency: per body j, the pairs across contact blocks
+/// where it is body j (CSR), in the order the contact stage visits them
+/// (`visit` gives (pair index, i, j) for every pair in that order: particles in
+/// store order, each one's run as body i in list order). The gather sums body
+/// j's shares in this order, which is also the order in which a one-thread
+/// contact stage adds them directly. Pairs inside a block get [`NO_SLOT`].
 #[allow(clippy::too_many_arguments)]
-fn build_j_side<I: Iterator<Item = (u32, u32)> + Clone>(
+fn build_j_side<I: Iterator<Item = (u32, u32, u32)> + Clone>(
     n: usize,
     n_pairs: usize,
     visit: I,
@@ -832,39 +846,48 @@ fn build_j_side<I: Iterator<Item = (u32, u32)> + Clone>(
     j_live: &mut Vec<u8>,
     cursor: &mut Vec<u32>,
 ) {
+    let shift = contact_block_shift(n);
+    let across = |i: u32, j: u32| (i >> shift) != (j >> shift);
     j_start.clear();
     j_start.resize(n + 1, 0);
-    for (_, j) in visit.clone() {
-        j_start[j as usize + 1] += 1;
+    let mut n_across = 0;
+    for (_, i, j) in visit.clone() {
+        if across(i, j) {
+            j_start[j as usize + 1] += 1;
+            n_across += 1;
+        }
     }
     for k in 0..n {
         j_start[k + 1] += j_start[k];
     }
-    for v in [&mut *j_entries, &mut *j_slot] {
-        overwritten(v, n_pairs);
-    }
+    overwritten(j_entries, n_across);
+    overwritten(j_slot, n_pairs);
     j_live.clear();
-    headroom(j_live, n_pairs);
-    j_live.resize(n_pairs, 0);
+    headroom(j_live, n_across);
+    j_live.resize(n_across, 0);
     cursor.clear();
     cursor.extend_from_slice(&j_start[..n]);
-    for (k, j) in visit {
-        let at = &mut cursor[j as usize];
-        j_entries[*at as usize] = k;
-        j_slot[k as usize] = *at;
-        *at += 1;
+    for (k, i, j) in visit {
+        if across(i, j) {
+            let at = &mut cursor[j as usize];
+            j_entries[*at as usize] = k;
+            j_slot[k as usize] = *at;
+            *at += 1;
+        } else {
+            j_slot[k as usize] = NO_SLOT;
+        }
     }
 }
 
-/// (pair index, j) of every pair in the contact stage's visiting order.
+/// (pair index, i, j) of every pair in the contact stage's visiting order.
 fn visiting_order<'a>(
     i_run: &'a [[u32; 2]],
     pairs: &'a [PairEntry],
-) -> impl Iterator<Item = (u32, u32)> + Clone + 'a {
+) -> impl Iterator<Item = (u32, u32, u32)> + Clone + 'a {
     i_run
         .iter()
         .flat_map(|&[a, len]| a..a + len)
-        .map(|k| (k, pairs[k as usize].j))
+        .map(|k| (k, pairs[k as usize].i, pairs[k as usize].j))
 }
 
 /// `v` at length `len` for a caller that overwrites every element: only the
@@ -1128,7 +1151,7 @@ pub fn rebuild(
             .iter()
             .flat_map(|c| c.pairs.iter())
             .enumerate()
-            .map(|(k, p)| (k as u32, p.j));
+            .map(|(k, p)| (k as u32, p.i, p.j));
         rayon::join(
             || fill(chunks, out, old),
             || {
@@ -1265,6 +1288,7 @@ mod tests {
         assert_eq!(list.walls.len(), want_walls);
         // runs tile the lists; the j side lists each particle's pairs in order
         let (mut at, mut wat) = (0, 0);
+        let (mut n_inside, mut n_across) = (0, 0);
         for k in 0..n {
             let [a, len] = adj.i_run[k];
             assert!(list.pairs[a as usize..(a + len) as usize]
@@ -1284,12 +1308,24 @@ mod tests {
                 })
                 .filter(|&q| list.pairs[q as usize].j as usize == k)
                 .collect();
+            // only pairs across contact blocks have a j-side slot
+            let shift = contact_block_shift(n);
+            let (across, inside): (Vec<u32>, Vec<u32>) = js
+                .iter()
+                .partition(|&&q| (list.pairs[q as usize].i >> shift) != (k as u32 >> shift));
             let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
-            assert_eq!(adj.j_entries[s0..s1], js[..]);
-            for (s, &q) in (s0..s1).zip(&js) {
+            assert_eq!(adj.j_entries[s0..s1], across[..]);
+            for (s, &q) in (s0..s1).zip(&across) {
                 assert_eq!(adj.j_slot[q as usize] as usize, s);
             }
+            assert!(inside.iter().all(|&q| adj.j_slot[q as usize] == NO_SLOT));
+            n_inside += inside.len();
+            n_across += across.len();
         }
+        assert!(
+            n_inside > 0 && n_across > 0,
+            "both kinds of pairs are tested"
+        );
         assert_eq!((at, wat), (list.pairs.len(), list.walls.len()));
         assert_eq!(list.pair_history.len(), list.pairs.len());
         assert_eq!(list.wall_history.len(), list.walls.len());

@@ -69,18 +69,41 @@ impl Default for SimConfig {
     }
 }
 
-/// Body j's shares of the pair contacts when the contact stage runs on one
-/// thread: summed straight into these per-particle sums (no j-ordered buffer to
-/// write and read back), in the visiting order, which is the order in which the
-/// gather sums the j-ordered buffer otherwise, so the bits are the same for any
-/// thread count. The gather reads and zeroes them.
+/// Per-particle sums of body j's shares (force to subtract, torque, EDEM
+/// rolling moment), each summed from zero in the contact stage's visiting order.
 #[derive(Clone, Debug, Default)]
-struct DirectJ {
+struct JSums {
     force_n: Vec<DVec3>,
     torque_nm: Vec<DVec3>,
     rolling_nm: Vec<f64>,
-    /// The last contact stage used these (one thread), not `pair_j_side`.
-    used: bool,
+}
+
+impl JSums {
+    fn ensure(&mut self, n: usize) {
+        if self.force_n.len() != n {
+            // zero, and kept zero by the gather, which takes them
+            *self = JSums {
+                force_n: vec![DVec3::ZERO; n],
+                torque_nm: vec![DVec3::ZERO; n],
+                rolling_nm: vec![0.0; n],
+            };
+        }
+    }
+}
+
+/// Body j's shares summed straight into per-particle sums instead of a
+/// j-ordered buffer that is written and read back. A pair inside one contact
+/// block (`neighbor::contact_block_shift`) adds to `inside`, which the block's
+/// task owns; a pair across blocks goes to `pair_j_side`, or, when the stage
+/// runs on one thread, to `across`. The gather adds the two sums, so the bits are
+/// the same for any thread count. It also zeroes them.
+#[derive(Clone, Debug, Default)]
+struct DirectJ {
+    inside: JSums,
+    across: JSums,
+    /// The last contact stage ran on one thread: `across` holds the pairs
+    /// across blocks (`pair_j_side` otherwise).
+    one_thread: bool,
 }
 
 /// What a pair contact hands to body j, stored in j order so the gather reads
@@ -602,22 +625,18 @@ impl Simulation {
     fn compute_contact_forces(&mut self) {
         let direct = rayon::current_num_threads() == 1;
         let n = self.particles.len();
-        let n_pairs = self.contacts.pairs.len();
+        let block_shift = neighbor::contact_block_shift(n);
+        self.direct_j.inside.ensure(n);
         if direct {
-            let d = &mut self.direct_j;
-            if d.force_n.len() != n {
-                // zero, and kept zero by the gather
-                d.force_n = vec![DVec3::ZERO; n];
-                d.torque_nm = vec![DVec3::ZERO; n];
-                d.rolling_nm = vec![0.0; n];
-            }
+            self.direct_j.across.ensure(n);
         } else {
             self.adjacency.ensure_j_side(&self.contacts.pairs);
-            if self.pair_j_side.len() != n_pairs {
-                self.pair_j_side.resize(n_pairs, JSide::default());
+            let n_across = self.adjacency.j_live.len();
+            if self.pair_j_side.len() != n_across {
+                self.pair_j_side.resize(n_across, JSide::default());
             }
         }
-        self.direct_j.used = direct;
+        self.direct_j.one_thread = direct;
         let mats = &self.materials;
         let models = self.config.models;
         let dt = self.dt_s;
@@ -657,35 +676,42 @@ impl Simulation {
         let list = &mut self.contacts;
         let pairs = &list.pairs;
         assert!(
-            (direct
-                || (j_slot.len() == pairs.len()
-                    && j_live.len() == pairs.len()
-                    && self.pair_j_side.len() == pairs.len()))
+            (direct || (j_slot.len() == pairs.len() && self.pair_j_side.len() == j_live.len()))
                 && list.pair_history.len() == pairs.len()
                 && (!epsd || list.pair_rolling.len() == pairs.len())
         );
         let j_side = Disjoint::new(&mut self.pair_j_side);
         let live = Disjoint::new(j_live);
         let j_slots: &[u32] = if direct { &[] } else { j_slot };
-        let (direct_force, direct_torque, direct_rolling) = (
-            Disjoint::new(&mut self.direct_j.force_n),
-            Disjoint::new(&mut self.direct_j.torque_nm),
-            Disjoint::new(&mut self.direct_j.rolling_nm),
-        );
-        // SAFETY (both closures): pair k and its slot belong to one particle's run,
-        // which one task handles; body j's direct sums are only used on one thread
-        let hand_to_j = |slot: usize, j: usize, side: JSide| unsafe {
-            if direct {
-                *direct_force.get_mut(j) -= side.force_i_n;
-                *direct_torque.get_mut(j) += side.torque_j_nm;
-                *direct_rolling.get_mut(j) += side.rolling_j_nm;
+        let sums = |s: &mut JSums| {
+            (
+                Disjoint::new(&mut s.force_n),
+                Disjoint::new(&mut s.torque_nm),
+                Disjoint::new(&mut s.rolling_nm),
+            )
+        };
+        let inside = sums(&mut self.direct_j.inside);
+        let across = sums(&mut self.direct_j.across);
+        // SAFETY (both closures): pair k and its slot belong to body i's run, which
+        // the task of i's contact block handles; so does body j's `inside` sum if
+        // j is in that block; `across` is only used on one thread
+        let hand_to_j = |slot: usize, i: usize, j: usize, side: JSide| unsafe {
+            let add = |(f, t, r): &(Disjoint<DVec3>, Disjoint<DVec3>, Disjoint<f64>)| {
+                *f.get_mut(j) -= side.force_i_n;
+                *t.get_mut(j) += side.torque_j_nm;
+                *r.get_mut(j) += side.rolling_j_nm;
+            };
+            if i >> block_shift == j >> block_shift {
+                add(&inside);
+            } else if direct {
+                add(&across);
             } else {
                 live.write(slot, 1);
                 j_side.write(slot, side);
             }
         };
         let apart = |slot: usize| {
-            if !direct {
+            if !direct && slot != neighbor::NO_SLOT as usize {
                 unsafe { live.write(slot, 0) };
             }
         };
@@ -753,6 +779,7 @@ impl Simulation {
                 let (f, nh) = contact::evaluate(params, &models, &kin, &old, dt);
                 hand_to_j(
                     slot,
+                    i,
                     j,
                     JSide {
                         force_i_n: f.force_i_n,
@@ -772,14 +799,15 @@ impl Simulation {
         };
         // the common laws (no cohesion, EDEM's or LIGGGHTS' constant rolling torque) run in batches
         if let Some(rolling_law) = BatchRolling::for_models(&models, mats) {
-            const PARTICLES_PER_TASK: usize = 256;
+            // one task per contact block (it owns the block's `inside` sums)
+            let block = 1usize << block_shift;
             force_n
-                .par_chunks_mut(PARTICLES_PER_TASK)
-                .zip(torque_nm.par_chunks_mut(PARTICLES_PER_TASK))
-                .zip(rolling_moment_nm.par_chunks_mut(PARTICLES_PER_TASK))
+                .par_chunks_mut(block)
+                .zip(torque_nm.par_chunks_mut(block))
+                .zip(rolling_moment_nm.par_chunks_mut(block))
                 .enumerate()
                 .for_each(|(task, ((force_out, torque_out), rolling_out))| {
-                    let first = task * PARTICLES_PER_TASK;
+                    let first = task * block;
                     let mut b = PairBatch::default();
                     // particles [pending, i) have their contacts in the batch
                     let mut pending = first;
@@ -806,6 +834,7 @@ impl Simulation {
                                 // which only this task handles (see the scalar path)
                                 hand_to_j(
                                     b.slot[l] as usize,
+                                    q,
                                     pairs[k].j as usize,
                                     JSide {
                                         force_i_n: f,
@@ -897,17 +926,23 @@ impl Simulation {
                     );
                 });
         } else {
+            // one task per contact block (it owns the block's `inside` sums)
+            let block = 1usize << block_shift;
             force_n
-                .par_iter_mut()
-                .zip(torque_nm.par_iter_mut())
-                .zip(rolling_moment_nm.par_iter_mut())
+                .par_chunks_mut(block)
+                .zip(torque_nm.par_chunks_mut(block))
+                .zip(rolling_moment_nm.par_chunks_mut(block))
                 .enumerate()
-                .with_min_len(256)
-                .for_each(|(i, ((force_out, torque_out), rolling_out))| {
-                    let (f, t, r) = scalar_particle(i);
-                    *force_out = f;
-                    *torque_out = t;
-                    *rolling_out = r;
+                .for_each(|(task, ((force_out, torque_out), rolling_out))| {
+                    let first = task * block;
+                    for (q, ((f_out, t_out), r_out)) in force_out
+                        .iter_mut()
+                        .zip(torque_out.iter_mut())
+                        .zip(rolling_out.iter_mut())
+                        .enumerate()
+                    {
+                        (*f_out, *t_out, *r_out) = scalar_particle(first + q);
+                    }
                 });
         }
         let pos = &self.particles.position_m;
@@ -994,12 +1029,24 @@ impl Simulation {
         let p = &mut self.particles;
         let adj = &self.adjacency;
         let pjs = &self.pair_j_side;
-        let direct = self.direct_j.used;
-        let (direct_force, direct_torque, direct_rolling) = (
-            Disjoint::new(&mut self.direct_j.force_n),
-            Disjoint::new(&mut self.direct_j.torque_nm),
-            Disjoint::new(&mut self.direct_j.rolling_nm),
-        );
+        let one_thread = self.direct_j.one_thread;
+        let sums = |s: &mut JSums| {
+            (
+                Disjoint::new(&mut s.force_n),
+                Disjoint::new(&mut s.torque_nm),
+                Disjoint::new(&mut s.rolling_nm),
+            )
+        };
+        let inside = sums(&mut self.direct_j.inside);
+        let across = sums(&mut self.direct_j.across);
+        // SAFETY: element k is particle k's only, and one task handles particle k
+        let take = |(f, t, r): &(Disjoint<DVec3>, Disjoint<DVec3>, Disjoint<f64>), k: usize| unsafe {
+            (
+                std::mem::take(f.get_mut(k)),
+                std::mem::take(t.get_mut(k)),
+                std::mem::take(r.get_mut(k)),
+            )
+        };
         let wf = &self.wall_forces;
         let half = if kick { 0.5 * self.dt_s } else { 0.0 };
         // time until the next force evaluation sees the spin (EDEM rolling torque)
@@ -1026,17 +1073,13 @@ impl Simulation {
             .for_each(|(k, (((((((f, t), v), w), m), ii), c), moment))| {
                 // fixed order: weight + pairs as body i (summed by the contact
                 // stage), pairs as body j, walls, tools
-                // body j's shares summed from zero in the visiting order: by the
-                // one-thread contact stage itself, or here from the j-ordered buffer
-                let (force_j, torque_j, rolling_j) = if direct {
-                    // SAFETY: element k is this particle's only (one task per particle)
-                    unsafe {
-                        (
-                            std::mem::take(direct_force.get_mut(k)),
-                            std::mem::take(direct_torque.get_mut(k)),
-                            std::mem::take(direct_rolling.get_mut(k)),
-                        )
-                    }
+                // body j's shares, each part summed from zero in the visiting
+                // order: pairs inside its contact block (by the contact stage), then
+                // pairs across blocks (by a one-thread stage, or here from the
+                // j-ordered buffer)
+                let (fi, ti, ri) = take(&inside, k);
+                let (fa, ta, ra) = if one_thread {
+                    take(&across, k)
                 } else {
                     let (mut fj, mut tj, mut rj) = (DVec3::ZERO, DVec3::ZERO, 0.0);
                     let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
@@ -1050,9 +1093,9 @@ impl Simulation {
                     }
                     (fj, tj, rj)
                 };
-                let mut force = *f + force_j;
-                let mut torque = *t + torque_j;
-                let mut rolling = *moment + rolling_j;
+                let mut force = *f + (fi + fa);
+                let mut torque = *t + (ti + ta);
+                let mut rolling = *moment + (ri + ra);
                 let [a, n] = adj.wall_run[k];
                 for c in &wf[a as usize..(a + n) as usize] {
                     force += c.force_i_n;
