@@ -105,18 +105,8 @@ impl Adjacency {
         }
         runs(&mut self.i_run, n_particles, pairs.iter().map(|p| p.i));
         runs(&mut self.wall_run, n_particles, walls.iter().map(|w| w.i));
-        let visit = visiting_order(&self.i_run, pairs);
-        build_j_side(
-            n_particles,
-            pairs.len(),
-            visit,
-            &mut self.j_start,
-            &mut self.j_entries,
-            &mut self.j_slot,
-            &mut self.j_live,
-            &mut self.cursor,
-        );
-        self.j_built = true;
+        self.j_built = false;
+        self.ensure_j_side(pairs);
     }
 
     /// Build the j side for `pairs` (the current list) if a rebuild left it out.

@@ -78,7 +78,18 @@ struct JSums {
     rolling_nm: Vec<f64>,
 }
 
+/// Element access to [`JSums`] from parallel tasks.
+type JSumsAccess = (Disjoint<DVec3>, Disjoint<DVec3>, Disjoint<f64>);
+
 impl JSums {
+    fn access(&mut self) -> JSumsAccess {
+        (
+            Disjoint::new(&mut self.force_n),
+            Disjoint::new(&mut self.torque_nm),
+            Disjoint::new(&mut self.rolling_nm),
+        )
+    }
+
     fn ensure(&mut self, n: usize) {
         if self.force_n.len() != n {
             // zero, and kept zero by the gather, which takes them
@@ -683,20 +694,13 @@ impl Simulation {
         let j_side = Disjoint::new(&mut self.pair_j_side);
         let live = Disjoint::new(j_live);
         let j_slots: &[u32] = if direct { &[] } else { j_slot };
-        let sums = |s: &mut JSums| {
-            (
-                Disjoint::new(&mut s.force_n),
-                Disjoint::new(&mut s.torque_nm),
-                Disjoint::new(&mut s.rolling_nm),
-            )
-        };
-        let inside = sums(&mut self.direct_j.inside);
-        let across = sums(&mut self.direct_j.across);
+        let inside = self.direct_j.inside.access();
+        let across = self.direct_j.across.access();
         // SAFETY (both closures): pair k and its slot belong to body i's run, which
         // the task of i's contact block handles; so does body j's `inside` sum if
         // j is in that block; `across` is only used on one thread
         let hand_to_j = |slot: usize, i: usize, j: usize, side: JSide| unsafe {
-            let add = |(f, t, r): &(Disjoint<DVec3>, Disjoint<DVec3>, Disjoint<f64>)| {
+            let add = |(f, t, r): &JSumsAccess| {
                 *f.get_mut(j) -= side.force_i_n;
                 *t.get_mut(j) += side.torque_j_nm;
                 *r.get_mut(j) += side.rolling_j_nm;
@@ -1030,17 +1034,10 @@ impl Simulation {
         let adj = &self.adjacency;
         let pjs = &self.pair_j_side;
         let one_thread = self.direct_j.one_thread;
-        let sums = |s: &mut JSums| {
-            (
-                Disjoint::new(&mut s.force_n),
-                Disjoint::new(&mut s.torque_nm),
-                Disjoint::new(&mut s.rolling_nm),
-            )
-        };
-        let inside = sums(&mut self.direct_j.inside);
-        let across = sums(&mut self.direct_j.across);
+        let inside = self.direct_j.inside.access();
+        let across = self.direct_j.across.access();
         // SAFETY: element k is particle k's only, and one task handles particle k
-        let take = |(f, t, r): &(Disjoint<DVec3>, Disjoint<DVec3>, Disjoint<f64>), k: usize| unsafe {
+        let take = |(f, t, r): &JSumsAccess, k: usize| unsafe {
             (
                 std::mem::take(f.get_mut(k)),
                 std::mem::take(t.get_mut(k)),
