@@ -3,10 +3,11 @@
 //! A step has about a dozen parallel regions separated by short serial parts.
 //! A rayon worker that finds no work spins briefly, then sleeps, and the next
 //! region must wake it again. On the 2-vCPU development VM that wake-up costs
-//! tens of microseconds (the idle vCPU has halted), so with two threads a
-//! region of 20 µs of work took 36 µs instead of 12–14, and one of ~180 µs after
-//! 1 ms of serial work took 193 µs against 175 µs on one thread (rayon probe,
-//! docs/dem.md, session 5). MPI codes do not pay this: their ranks busy-poll.
+//! tens of microseconds (the idle vCPU has halted). In a rayon probe (docs/dem.md,
+//! session 5) a region that took 23 µs on one thread took 36 µs on two, and
+//! 14 µs with the other worker spinning; after 1 ms of serial work, 175 µs on
+//! one thread, 193 µs on two, 109 µs spinning. MPI codes do not pay this: their
+//! ranks busy-poll.
 //! [`with_workers_awake`] does the same for the other workers of the pool: each
 //! runs a loop that executes any pending job of the pool (`rayon::yield_now`)
 //! and otherwise spins, until the run ends. The cost is CPU time burnt while the
