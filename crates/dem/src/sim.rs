@@ -69,49 +69,34 @@ impl Default for SimConfig {
     }
 }
 
-/// Per-particle sums of body j's shares (force to subtract, torque, EDEM
-/// rolling moment), each summed from zero in the contact stage's visiting order.
-#[derive(Clone, Debug, Default)]
-struct JSums {
-    force_n: Vec<DVec3>,
-    torque_nm: Vec<DVec3>,
-    rolling_nm: Vec<f64>,
+/// One particle's sum of body j's shares (the force is subtracted), summed
+/// from zero in the contact stage's visiting order.
+#[derive(Clone, Copy, Debug, Default)]
+struct JSum {
+    force_n: DVec3,
+    torque_nm: DVec3,
+    rolling_nm: f64,
 }
 
-/// Element access to [`JSums`] from parallel tasks.
-type JSumsAccess = (Disjoint<DVec3>, Disjoint<DVec3>, Disjoint<f64>);
-
-impl JSums {
-    fn access(&mut self) -> JSumsAccess {
-        (
-            Disjoint::new(&mut self.force_n),
-            Disjoint::new(&mut self.torque_nm),
-            Disjoint::new(&mut self.rolling_nm),
-        )
-    }
-
-    fn ensure(&mut self, n: usize) {
-        if self.force_n.len() != n {
-            // zero, and kept zero by the gather, which takes them
-            *self = JSums {
-                force_n: vec![DVec3::ZERO; n],
-                torque_nm: vec![DVec3::ZERO; n],
-                rolling_nm: vec![0.0; n],
-            };
-        }
+impl JSum {
+    #[inline]
+    fn add(&mut self, side: &JSide) {
+        self.force_n -= side.force_i_n;
+        self.torque_nm += side.torque_j_nm;
+        self.rolling_nm += side.rolling_j_nm;
     }
 }
 
 /// Body j's shares summed straight into per-particle sums instead of a
-/// j-ordered buffer that is written and read back. A pair inside one contact
-/// block (`neighbor::contact_block_shift`) adds to `inside`, which the block's
-/// task owns; a pair across blocks goes to `pair_j_side`, or, when the stage
-/// runs on one thread, to `across`. The gather adds the two sums, so the bits are
-/// the same for any thread count. It also zeroes them.
+/// j-ordered buffer that is written and read back: per particle `[inside,
+/// across]`, side by side so one pair's update touches one place. A pair inside
+/// one contact block (`neighbor::contact_block_shift`) adds to `inside`, which
+/// the block's task owns; a pair across blocks goes to `pair_j_side`, or, when
+/// the stage runs on one thread, to `across`. The gather adds the two sums, so
+/// the bits are the same for any thread count. It also zeroes them.
 #[derive(Clone, Debug, Default)]
 struct DirectJ {
-    inside: JSums,
-    across: JSums,
+    sums: Vec<[JSum; 2]>,
     /// The last contact stage ran on one thread: `across` holds the pairs
     /// across blocks (`pair_j_side` otherwise).
     one_thread: bool,
@@ -637,10 +622,11 @@ impl Simulation {
         let direct = rayon::current_num_threads() == 1;
         let n = self.particles.len();
         let block_shift = neighbor::contact_block_shift(n);
-        self.direct_j.inside.ensure(n);
-        if direct {
-            self.direct_j.across.ensure(n);
-        } else {
+        if self.direct_j.sums.len() != n {
+            // zero, and kept zero by the gather, which takes them
+            self.direct_j.sums = vec![[JSum::default(); 2]; n];
+        }
+        if !direct {
             self.adjacency.ensure_j_side(&self.contacts.pairs);
             let n_across = self.adjacency.j_live.len();
             if self.pair_j_side.len() != n_across {
@@ -694,21 +680,14 @@ impl Simulation {
         let j_side = Disjoint::new(&mut self.pair_j_side);
         let live = Disjoint::new(j_live);
         let j_slots: &[u32] = if direct { &[] } else { j_slot };
-        let inside = self.direct_j.inside.access();
-        let across = self.direct_j.across.access();
+        let sums = Disjoint::new(&mut self.direct_j.sums);
         // SAFETY (both closures): pair k and its slot belong to body i's run, which
         // the task of i's contact block handles; so does body j's `inside` sum if
         // j is in that block; `across` is only used on one thread
         let hand_to_j = |slot: usize, i: usize, j: usize, side: JSide| unsafe {
-            let add = |(f, t, r): &JSumsAccess| {
-                *f.get_mut(j) -= side.force_i_n;
-                *t.get_mut(j) += side.torque_j_nm;
-                *r.get_mut(j) += side.rolling_j_nm;
-            };
-            if i >> block_shift == j >> block_shift {
-                add(&inside);
-            } else if direct {
-                add(&across);
+            let across = (i >> block_shift != j >> block_shift) as usize;
+            if direct || across == 0 {
+                sums.get_mut(j)[across].add(&side);
             } else {
                 live.write(slot, 1);
                 j_side.write(slot, side);
@@ -1034,16 +1013,7 @@ impl Simulation {
         let adj = &self.adjacency;
         let pjs = &self.pair_j_side;
         let one_thread = self.direct_j.one_thread;
-        let inside = self.direct_j.inside.access();
-        let across = self.direct_j.across.access();
-        // SAFETY: element k is particle k's only, and one task handles particle k
-        let take = |(f, t, r): &JSumsAccess, k: usize| unsafe {
-            (
-                std::mem::take(f.get_mut(k)),
-                std::mem::take(t.get_mut(k)),
-                std::mem::take(r.get_mut(k)),
-            )
-        };
+        let sums = Disjoint::new(&mut self.direct_j.sums);
         let wf = &self.wall_forces;
         let half = if kick { 0.5 * self.dt_s } else { 0.0 };
         // time until the next force evaluation sees the spin (EDEM rolling torque)
@@ -1074,9 +1044,11 @@ impl Simulation {
                 // order: pairs inside its contact block (by the contact stage), then
                 // pairs across blocks (by a one-thread stage, or here from the
                 // j-ordered buffer)
-                let (fi, ti, ri) = take(&inside, k);
+                // SAFETY: element k is particle k's only, and one task handles it
+                let [inside, across] = std::mem::take(unsafe { sums.get_mut(k) });
+                let (fi, ti, ri) = (inside.force_n, inside.torque_nm, inside.rolling_nm);
                 let (fa, ta, ra) = if one_thread {
-                    take(&across, k)
+                    (across.force_n, across.torque_nm, across.rolling_nm)
                 } else {
                     let (mut fj, mut tj, mut rj) = (DVec3::ZERO, DVec3::ZERO, 0.0);
                     let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
