@@ -16,8 +16,9 @@
 //! the distance test four slots at a time with AVX2 where the CPU has it (same
 //! operations per lane, so the same pairs as the scalar test), walls, and each
 //! new contact's history source in the old list → the chunks written in place
-//! into the new lists with their carried histories and runs (parallel), while
-//! the j side of the adjacency is built from the chunk outputs alongside.
+//! into the new lists with their carried histories and runs (parallel). The j
+//! side of the adjacency is left to the contact stage, which builds it only
+//! when it runs on more than one thread ([`Adjacency::ensure_j_side`]).
 
 use std::mem::MaybeUninit;
 
@@ -73,9 +74,9 @@ pub struct Adjacency {
     pub j_live: Vec<u8>,
     cursor: Vec<u32>,
     /// The j side (`j_start` … `j_live`) describes the current list. A rebuild
-    /// on one thread leaves it out: the contact stage then hands body j its
-    /// share directly, and builds it only if it runs on more threads
-    /// ([`Adjacency::ensure_j_side`]).
+    /// leaves it out; a contact stage on more than one thread builds it
+    /// ([`Adjacency::ensure_j_side`]), one on one thread hands body j its share
+    /// directly and needs none.
     pub j_built: bool,
 }
 
@@ -106,7 +107,6 @@ impl Adjacency {
         runs(&mut self.i_run, n_particles, pairs.iter().map(|p| p.i));
         runs(&mut self.wall_run, n_particles, walls.iter().map(|w| w.i));
         self.j_built = false;
-        self.ensure_j_side(pairs);
     }
 
     /// Build the j side for `pairs` (the current list) if a rebuild left it out.
@@ -1099,19 +1099,14 @@ pub fn rebuild(
         wall_rolling: &s.prev_wall_rolling,
         rolling,
     };
-    // one thread: the contact stage needs no j side (see `Adjacency::j_built`)
-    let with_j_side = rayon::current_num_threads() > 1;
     let Adjacency {
         i_run,
         wall_run,
-        j_start,
-        j_entries,
-        j_slot,
-        j_live,
-        cursor,
         j_built,
+        ..
     } = adjacency;
-    *j_built = with_j_side;
+    // the contact stage builds the j side if it needs one
+    *j_built = false;
     // the runs go straight to store order when the store is in slot order
     let (pair_run, wall_run_slots) = if sort {
         (&mut *i_run, &mut *wall_run)
@@ -1134,25 +1129,7 @@ pub fn rebuild(
         wall_base: 0,
     };
     let chunks = &s.chunks;
-    if sort && with_j_side {
-        // store order is slot order, so the chunks' order is the visiting order:
-        // the j side (a sequential scatter) overlaps the parallel fill
-        let visit = chunks
-            .iter()
-            .flat_map(|c| c.pairs.iter())
-            .enumerate()
-            .map(|(k, p)| (k as u32, p.i, p.j));
-        rayon::join(
-            || fill(chunks, out, old),
-            || {
-                build_j_side(
-                    n, n_pairs, visit, j_start, j_entries, j_slot, j_live, cursor,
-                )
-            },
-        );
-    } else {
-        fill(chunks, out, old);
-    }
+    fill(chunks, out, old);
     // SAFETY: `fill` wrote every element of each room: the chunks partition the
     // lists (the sizes were summed from the same chunks), and each leaf writes
     // all of its chunk's contacts (asserted there).
@@ -1179,12 +1156,6 @@ pub fn rebuild(
             .for_each(|((p, w), &slot)| {
                 (*p, *w) = (sp[slot as usize], sw[slot as usize]);
             });
-    }
-    if with_j_side && !sort {
-        let visit = visiting_order(i_run, &list.pairs);
-        build_j_side(
-            n, n_pairs, visit, j_start, j_entries, j_slot, j_live, cursor,
-        );
     }
     RebuildStats {
         pairs: list.pairs.len(),
@@ -1238,7 +1209,7 @@ mod tests {
 
     /// Checks the list against a brute-force search and the adjacency against the list.
     fn check(p: &ParticleStore, walls: &[Wall], list: &ContactList, adj: &Adjacency, extra: f64) {
-        // a one-thread rebuild leaves the j side to the contact stage
+        // a rebuild leaves the j side to the contact stage
         let mut adj = adj.clone();
         adj.ensure_j_side(&list.pairs);
         let n = p.len();

@@ -712,7 +712,7 @@ impl Simulation {
                 // (no j slots with one thread: body j's share goes straight to it)
                 let slot = if direct { 0 } else { j_slot[k] as usize };
                 // SAFETY: the runs of `i_run` partition the pair list (checked when
-                // the adjacency is built) and `j_slot` is a permutation, so pair k
+                // the adjacency is built) and `j_slot` is one-to-one, so pair k
                 // and slot `slot` belong to this particle's run only.
                 let h = unsafe { history.get_mut(k) };
                 let params = mats.pair(mat_i, mat[j] as usize);
@@ -1045,26 +1045,19 @@ impl Simulation {
                 // pairs across blocks (by a one-thread stage, or here from the
                 // j-ordered buffer)
                 // SAFETY: element k is particle k's only, and one task handles it
-                let [inside, across] = std::mem::take(unsafe { sums.get_mut(k) });
-                let (fi, ti, ri) = (inside.force_n, inside.torque_nm, inside.rolling_nm);
-                let (fa, ta, ra) = if one_thread {
-                    (across.force_n, across.torque_nm, across.rolling_nm)
-                } else {
-                    let (mut fj, mut tj, mut rj) = (DVec3::ZERO, DVec3::ZERO, 0.0);
+                let [inside, mut across] = std::mem::take(unsafe { sums.get_mut(k) });
+                if !one_thread {
+                    // `across` is zero here; an apart pair's side was not written
                     let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
-                    // an apart pair's side was not written (it would be zero)
                     for (c, &on) in pjs[s0..s1].iter().zip(&adj.j_live[s0..s1]) {
                         if on != 0 {
-                            fj -= c.force_i_n;
-                            tj += c.torque_j_nm;
-                            rj += c.rolling_j_nm;
+                            across.add(c);
                         }
                     }
-                    (fj, tj, rj)
-                };
-                let mut force = *f + (fi + fa);
-                let mut torque = *t + (ti + ta);
-                let mut rolling = *moment + (ri + ra);
+                }
+                let mut force = *f + (inside.force_n + across.force_n);
+                let mut torque = *t + (inside.torque_nm + across.torque_nm);
+                let mut rolling = *moment + (inside.rolling_nm + across.rolling_nm);
                 let [a, n] = adj.wall_run[k];
                 for c in &wf[a as usize..(a + n) as usize] {
                     force += c.force_i_n;
