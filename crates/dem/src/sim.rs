@@ -173,6 +173,24 @@ impl<T> Disjoint<T> {
         unsafe { &mut *self.0.add(k) }
     }
 
+    /// Hint the cache to fetch bytes `[offset, offset + len)` of element `k`
+    /// for writing (a no-op past the end or off x86-64).
+    #[inline(always)]
+    fn prefetch_write(&self, k: usize, offset: usize, len: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if k < self.1 {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_ET0};
+            // SAFETY: a prefetch has no effect on memory; the range is inside element k
+            unsafe {
+                let p = self.0.add(k).cast::<i8>().add(offset);
+                _mm_prefetch(p, _MM_HINT_ET0);
+                _mm_prefetch(p.add(len - 1), _MM_HINT_ET0);
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = (k, offset, len);
+    }
+
     /// # Safety
     /// No other worker may access element `k` meanwhile.
     #[inline]
@@ -230,6 +248,10 @@ pub struct Simulation {
     pub(crate) tool_force_n: Vec<DVec3>,
     pub(crate) tool_torque_nm: Vec<DVec3>,
     pub(crate) tool_rolling_nm: Vec<f64>,
+    /// `Some(largest squared displacement)` while the last gather already did
+    /// the next step's first half for the particles (`run` fuses the two passes
+    /// over the particle arrays; never set between public calls).
+    drifted: Option<f64>,
 }
 
 /// Largest overlap allowed at set-up and before a run warns, as a fraction of the radius.
@@ -393,6 +415,7 @@ impl Simulation {
             tool_force_n: vec![DVec3::ZERO; if has_tools { n } else { 0 }],
             tool_torque_nm: vec![DVec3::ZERO; if has_tools { n } else { 0 }],
             tool_rolling_nm: vec![0.0; if has_tools { n } else { 0 }],
+            drifted: None,
         };
         // room for a dense packing (about 3.5 candidates per sphere in a half list)
         neighbor::reserve(&mut sim.contacts, &mut sim.scratch, 5 * n + 1024, n + 64);
@@ -412,7 +435,7 @@ impl Simulation {
         }
         sim.compute_contact_forces();
         sim.tool_contacts();
-        sim.gather(false)?;
+        sim.gather(false, false)?;
         sim.clear_tool_buffers();
         sim.clump_forces(false)?;
         sim.wall_reactions();
@@ -454,6 +477,7 @@ impl Simulation {
             tool_force_n: Vec::new(),
             tool_torque_nm: Vec::new(),
             tool_rolling_nm: Vec::new(),
+            drifted: None,
         };
         let n = sim.particles.len();
         if !sim.tools.is_empty() {
@@ -535,29 +559,40 @@ impl Simulation {
 
     /// Advance one step.
     pub fn step_once(&mut self) -> Result<()> {
+        self.step_fused(false)
+    }
+
+    /// One step; with `drift_next` (and no clumps, whose members the clump
+    /// stage moves after the gather) the gather also does the next step's
+    /// first half, which then skips its own pass over the particle arrays. The
+    /// arithmetic is the same, so are the bits.
+    fn step_fused(&mut self, drift_next: bool) -> Result<()> {
         let t0 = Instant::now();
         let half = 0.5 * self.dt_s;
         let dt = self.dt_s;
         let p = &mut self.particles;
         let reference = &self.reference_position_m;
-        let max_disp2 = p
-            .position_m
-            .par_iter_mut()
-            .zip(p.velocity_m_per_s.par_iter_mut())
-            .zip(p.angular_velocity_rad_per_s.par_iter_mut())
-            .zip(p.force_n.par_iter())
-            .zip(p.torque_nm.par_iter())
-            .zip(p.inv_mass_per_kg.par_iter())
-            .zip(p.inv_inertia_per_kg_m2.par_iter())
-            .zip(reference.par_iter())
-            .with_min_len(1024)
-            .map(|(((((((x, v), w), f), t), im), ii), x0)| {
-                *v += *f * (half * *im);
-                *w += *t * (half * *ii);
-                *x += *v * dt;
-                (*x - *x0).length_squared()
-            })
-            .reduce(|| 0.0, f64::max);
+        let max_disp2 = if let Some(d) = self.drifted.take() {
+            d
+        } else {
+            p.position_m
+                .par_iter_mut()
+                .zip(p.velocity_m_per_s.par_iter_mut())
+                .zip(p.angular_velocity_rad_per_s.par_iter_mut())
+                .zip(p.force_n.par_iter())
+                .zip(p.torque_nm.par_iter())
+                .zip(p.inv_mass_per_kg.par_iter())
+                .zip(p.inv_inertia_per_kg_m2.par_iter())
+                .zip(reference.par_iter())
+                .with_min_len(1024)
+                .map(|(((((((x, v), w), f), t), im), ii), x0)| {
+                    *v += *f * (half * *im);
+                    *w += *t * (half * *ii);
+                    *x += *v * dt;
+                    (*x - *x0).length_squared()
+                })
+                .reduce(|| 0.0, f64::max)
+        };
         for t in &mut self.tools {
             t.advance(dt);
         }
@@ -597,7 +632,8 @@ impl Simulation {
         let t0 = Instant::now();
         self.step += 1;
         self.time_s += self.dt_s;
-        self.gather(true)?;
+        let drift = drift_next && self.clumps.is_empty();
+        self.gather(true, drift)?;
         self.clear_tool_buffers();
         self.timers.add(Stage::GatherIntegrate, t0);
         let t0 = Instant::now();
@@ -610,10 +646,16 @@ impl Simulation {
         Ok(())
     }
 
-    /// Run `steps` steps.
+    /// Run `steps` steps: the same bits as `steps` calls of `step_once`, with
+    /// each step's first half fused into the previous step's gather (one pass
+    /// over the particle arrays fewer per step). The state afterwards is a
+    /// whole step's, as after `step_once`.
     pub fn run(&mut self, steps: u64) -> Result<()> {
-        for _ in 0..steps {
-            self.step_once()?;
+        for k in 0..steps {
+            if let Err(e) = self.step_fused(k + 1 < steps) {
+                self.drifted = None;
+                return Err(e);
+            }
         }
         Ok(())
     }
@@ -801,6 +843,20 @@ impl Simulation {
                                  force_out: &mut [DVec3],
                                  torque_out: &mut [DVec3],
                                  rolling_out: &mut [f64]| {
+                        // body j's sums are scattered: ask for them before the
+                        // kernel runs, so they are in cache when the shares are added
+                        for l in 0..b.len {
+                            let j = pairs[b.pair[l] as usize].j as usize;
+                            let across =
+                                (b.owner[l] as usize >> block_shift != j >> block_shift) as usize;
+                            if direct || across == 0 {
+                                sums.prefetch_write(
+                                    j,
+                                    across * size_of::<JSum>(),
+                                    size_of::<JSum>(),
+                                );
+                            }
+                        }
                         b.evaluate(dt, rolling_law);
                         let mut l = 0;
                         for q in *pending..upto {
@@ -1008,7 +1064,13 @@ impl Simulation {
     /// implicit in ω (`rolling::constant_torque_implicit`; a clump member hands
     /// its moment to its clump instead) and (if `kick`) the second half-step;
     /// stops with the first unstable particle.
-    fn gather(&mut self, kick: bool) -> Result<()> {
+    ///
+    /// With `drift` it also does the next step's first half (kick with these
+    /// forces, drift, displacement since the last rebuild) and leaves the
+    /// largest squared displacement in `drifted`.
+    fn gather(&mut self, kick: bool, drift: bool) -> Result<()> {
+        let dt = self.dt_s;
+        let reference = &self.reference_position_m;
         let p = &mut self.particles;
         let adj = &self.adjacency;
         let pjs = &self.pair_j_side;
@@ -1026,7 +1088,13 @@ impl Simulation {
             &self.tool_torque_nm,
             &self.tool_rolling_nm,
         );
-        p.force_n
+        // (the reference positions are only read with `drift`, which the caller
+        // sets only after a rebuild has made them)
+        let no_reference = [DVec3::ZERO; 0];
+        let reference: &[DVec3] = if drift { reference } else { &no_reference };
+        assert!(!drift || reference.len() == p.len());
+        let max_disp2 = p
+            .force_n
             .par_iter_mut()
             .zip(p.torque_nm.par_iter_mut())
             .zip(p.velocity_m_per_s.par_iter_mut())
@@ -1035,57 +1103,80 @@ impl Simulation {
             .zip(p.inv_inertia_per_kg_m2.par_iter())
             .zip(p.clump.par_iter())
             .zip(p.rolling_moment_nm.par_iter_mut())
+            .zip(p.position_m.par_iter_mut())
+            .zip(p.inv_mass_per_kg.par_iter())
             .enumerate()
             .with_min_len(1024)
-            .for_each(|(k, (((((((f, t), v), w), m), ii), c), moment))| {
-                // fixed order: weight + pairs as body i (summed by the contact
-                // stage), pairs as body j, walls, tools
-                // body j's shares, each part summed from zero in the visiting
-                // order: pairs inside its contact block (by the contact stage), then
-                // pairs across blocks (by a one-thread stage, or here from the
-                // j-ordered buffer)
-                // SAFETY: element k is particle k's only, and one task handles it
-                let [inside, mut across] = std::mem::take(unsafe { sums.get_mut(k) });
-                if !one_thread {
-                    // `across` is zero here; an apart pair's side was not written
-                    let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
-                    for (c, &on) in pjs[s0..s1].iter().zip(&adj.j_live[s0..s1]) {
-                        if on != 0 {
-                            across.add(c);
+            .map(
+                |(k, (((((((((f, t), v), w), m), ii), c), moment), x), im))| {
+                    // fixed order: weight + pairs as body i (summed by the contact
+                    // stage), pairs as body j, walls, tools
+                    // body j's shares, each part summed from zero in the visiting
+                    // order: pairs inside its contact block (by the contact stage), then
+                    // pairs across blocks (by a one-thread stage, or here from the
+                    // j-ordered buffer)
+                    // SAFETY: element k is particle k's only, and one task handles it
+                    let [inside, mut across] = std::mem::take(unsafe { sums.get_mut(k) });
+                    if !one_thread {
+                        // `across` is zero here; an apart pair's side was not written
+                        let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
+                        for (c, &on) in pjs[s0..s1].iter().zip(&adj.j_live[s0..s1]) {
+                            if on != 0 {
+                                across.add(c);
+                            }
                         }
                     }
-                }
-                let mut force = *f + (inside.force_n + across.force_n);
-                let mut torque = *t + (inside.torque_nm + across.torque_nm);
-                let mut rolling = *moment + (inside.rolling_nm + across.rolling_nm);
-                let [a, n] = adj.wall_run[k];
-                for c in &wf[a as usize..(a + n) as usize] {
-                    force += c.force_i_n;
-                    torque += c.torque_i_nm;
-                    rolling += c.rolling_i_nm;
-                }
-                if tools {
-                    force += tf[k];
-                    torque += tt[k];
-                    rolling += tr[k];
-                }
-                if *c == NO_CLUMP {
-                    torque += contact::rolling::constant_torque_implicit(
-                        *w, torque, *ii, rolling, horizon,
-                    );
-                }
-                // a clump member hands its rolling moment to its clump
-                *moment = rolling;
-                *f = force;
-                *t = torque;
-                *v += force * (half / *m);
-                *w += torque * (half * *ii);
-                // written so that NaN counts as too fast
-                let ok = v.length_squared() <= vmax2 && w.is_finite();
-                if !ok {
-                    bad.store(true, Ordering::Relaxed);
-                }
-            });
+                    let mut force = *f + (inside.force_n + across.force_n);
+                    let mut torque = *t + (inside.torque_nm + across.torque_nm);
+                    let mut rolling = *moment + (inside.rolling_nm + across.rolling_nm);
+                    let [a, n] = adj.wall_run[k];
+                    for c in &wf[a as usize..(a + n) as usize] {
+                        force += c.force_i_n;
+                        torque += c.torque_i_nm;
+                        rolling += c.rolling_i_nm;
+                    }
+                    if tools {
+                        force += tf[k];
+                        torque += tt[k];
+                        rolling += tr[k];
+                    }
+                    if *c == NO_CLUMP {
+                        torque += contact::rolling::constant_torque_implicit(
+                            *w, torque, *ii, rolling, horizon,
+                        );
+                    }
+                    // a clump member hands its rolling moment to its clump
+                    *moment = rolling;
+                    *f = force;
+                    *t = torque;
+                    // (checked from registers: reading v back straight after the
+                    // store stalled on store forwarding)
+                    let new_v = *v + force * (half / *m);
+                    let new_w = *w + torque * (half * *ii);
+                    let (v_out, w_out) = (v, w);
+                    (*v_out, *w_out) = (new_v, new_w);
+                    // written so that NaN counts as too fast
+                    let ok = new_v.length_squared() <= vmax2 && new_w.is_finite();
+                    if !ok {
+                        bad.store(true, Ordering::Relaxed);
+                    }
+                    if drift {
+                        // the next step's first half, as `step_fused` does it
+                        let h = 0.5 * dt;
+                        let v = new_v + force * (h * *im);
+                        let w = new_w + torque * (h * *ii);
+                        let x_new = *x + v * dt;
+                        (*v_out, *w_out, *x) = (v, w, x_new);
+                        (x_new - reference[k]).length_squared()
+                    } else {
+                        0.0
+                    }
+                },
+            )
+            .reduce(|| 0.0, f64::max);
+        if drift {
+            self.drifted = Some(max_disp2);
+        }
         if bad.load(Ordering::Relaxed) {
             let k = (0..p.len())
                 .find(|&k| {
@@ -1332,5 +1423,58 @@ mod tests {
             );
         }
         assert_eq!(history_of(&sim, 0, 1), history_of(&reference, 0, 1));
+    }
+
+    /// A jittered column of spheres dropping into a box: contacts, walls and
+    /// several neighbour rebuilds within a few hundred steps.
+    fn falling_column() -> Simulation {
+        let m = Material::new("grain", 2500.0, 1e6, 0.3);
+        let table = MaterialTable::new(
+            vec![m],
+            Interaction {
+                restitution: 0.5,
+                friction: 0.5,
+                rolling_friction: 0.1,
+                surface_energy_j_per_m2: 0.0,
+            },
+        );
+        let mut spheres = Vec::new();
+        for k in 0..160u32 {
+            let (a, b, c) = (k % 4, (k / 4) % 4, k / 16);
+            // a fixed, irregular jitter and size spread (no RNG needed)
+            let jitter = 1e-3 * ((k * 7919 % 13) as f64 / 13.0 - 0.5);
+            let r = 0.009 + 0.0004 * (k % 5) as f64;
+            spheres.push(SphereSpec::at(
+                DVec3::new(
+                    0.015 + 0.0235 * a as f64 + jitter,
+                    0.015 + 0.0235 * b as f64 - jitter,
+                    0.012 + 0.0235 * c as f64,
+                ),
+                r,
+                0,
+            ));
+        }
+        let walls = crate::wall::box_walls(DVec3::ZERO, DVec3::new(0.105, 0.105, 0.5), 0, true);
+        Simulation::new(SimConfig::default(), table, &spheres, walls).unwrap()
+    }
+
+    #[test]
+    fn fused_run_gives_the_bits_of_single_steps() {
+        let mut fused = falling_column();
+        let mut single = falling_column();
+        fused.run(1000).unwrap();
+        for _ in 0..1000 {
+            single.step_once().unwrap();
+        }
+        assert!(
+            fused.rebuilds > 3,
+            "the case must rebuild ({} rebuilds)",
+            fused.rebuilds
+        );
+        let touching = fused.pair_contacts_touching();
+        assert!(touching > 100, "{touching} pair contacts");
+        assert!(fused.drifted.is_none());
+        assert_eq!(fused.state_bytes(), single.state_bytes());
+        assert_eq!(fused.kinetic_energy_j(), single.kinetic_energy_j());
     }
 }

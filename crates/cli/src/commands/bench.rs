@@ -10,6 +10,10 @@ use dem::settle::{self, Variant};
 
 use super::SOILBIN_VERSION;
 
+/// Most steps run between two checks for Ctrl-C when checkpointing (about a
+/// second on the 100k case).
+const INTERRUPT_CHECK_STEPS: u64 = 50;
+
 mod blade;
 
 /// Options of `soilbin bench`.
@@ -228,8 +232,20 @@ fn settle_bench(a: SettleArgs) -> anyhow::Result<()> {
             if let Some(c) = csv.as_mut() {
                 c.record(&sim)?;
             }
-            for k in 1..=a.steps {
-                sim.step_once()?;
+            let mut k = 0;
+            while k < a.steps {
+                // run up to the next output, checkpoint or Ctrl-C check in one go
+                // (`run` fuses each step's first half into the previous gather)
+                let mut next = (k / every + 1) * every;
+                if a.checkpoint.is_some() {
+                    if let Some(q) = k.checked_div(a.checkpoint_every) {
+                        next = next.min((q + 1) * a.checkpoint_every);
+                    }
+                    next = next.min(k + INTERRUPT_CHECK_STEPS);
+                }
+                let next = next.min(a.steps);
+                sim.run(next - k)?;
+                k = next;
                 let t_out = Instant::now();
                 if k % every == 0 || k == a.steps {
                     if let Some(s) = series.as_mut() {

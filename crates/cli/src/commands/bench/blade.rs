@@ -359,8 +359,13 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
     dem::with_threads(a.threads, || {
         // the other workers busy-wait between the step's parallel regions
         dem::with_workers_awake(|| -> anyhow::Result<()> {
-            for k in 1..=a.steps {
-                sim.step_once()?;
+            let mut k = 0;
+            while k < a.steps {
+                // one go up to the next force sample (`run` fuses each step's
+                // first half into the previous gather)
+                let next = ((k / every + 1) * every).min(a.steps);
+                sim.run(next - k)?;
+                k = next;
                 if k % every == 0 {
                     let t_out = Instant::now();
                     let tool = blade_state(&sim);
