@@ -88,15 +88,20 @@ impl JSum {
 }
 
 /// Body j's shares summed straight into per-particle sums instead of a
-/// j-ordered buffer that is written and read back: per particle `[inside,
-/// across]`, side by side so one pair's update touches one place. A pair inside
+/// j-ordered buffer that is written and read back: per particle an `inside`
+/// sum and, on one thread, an `across` sum beside it. A pair inside
 /// one contact block (`neighbor::contact_block_shift`) adds to `inside`, which
 /// the block's task owns; a pair across blocks goes to `pair_j_side`, or, when
 /// the stage runs on one thread, to `across`. The gather adds the two sums, so
 /// the bits are the same for any thread count. It also zeroes them.
 #[derive(Clone, Debug, Default)]
 struct DirectJ {
-    sums: Vec<[JSum; 2]>,
+    /// Particle j's `inside` sum at `sums[stride * j]`; on one thread (stride 2)
+    /// its `across` sum follows it, so that one pair's update touches one place;
+    /// on more threads (stride 1) the buffer holds the pairs across blocks and
+    /// the gather reads half the bytes.
+    sums: Vec<JSum>,
+    stride: usize,
     /// The last contact stage ran on one thread: `across` holds the pairs
     /// across blocks (`pair_j_side` otherwise).
     one_thread: bool,
@@ -664,10 +669,12 @@ impl Simulation {
         let direct = rayon::current_num_threads() == 1;
         let n = self.particles.len();
         let block_shift = neighbor::contact_block_shift(n);
-        if self.direct_j.sums.len() != n {
+        let stride = if direct { 2 } else { 1 };
+        if self.direct_j.sums.len() != stride * n {
             // zero, and kept zero by the gather, which takes them
-            self.direct_j.sums = vec![[JSum::default(); 2]; n];
+            self.direct_j.sums = vec![JSum::default(); stride * n];
         }
+        self.direct_j.stride = stride;
         if !direct {
             self.adjacency.ensure_j_side(&self.contacts.pairs);
             let n_across = self.adjacency.j_live.len();
@@ -729,7 +736,7 @@ impl Simulation {
         let hand_to_j = |slot: usize, i: usize, j: usize, side: JSide| unsafe {
             let across = (i >> block_shift != j >> block_shift) as usize;
             if direct || across == 0 {
-                sums.get_mut(j)[across].add(&side);
+                sums.get_mut(stride * j + across).add(&side);
             } else {
                 live.write(slot, 1);
                 j_side.write(slot, side);
@@ -850,11 +857,7 @@ impl Simulation {
                             let across =
                                 (b.owner[l] as usize >> block_shift != j >> block_shift) as usize;
                             if direct || across == 0 {
-                                sums.prefetch_write(
-                                    j,
-                                    across * size_of::<JSum>(),
-                                    size_of::<JSum>(),
-                                );
+                                sums.prefetch_write(stride * j + across, 0, size_of::<JSum>());
                             }
                         }
                         b.evaluate(dt, rolling_law);
@@ -1075,6 +1078,7 @@ impl Simulation {
         let adj = &self.adjacency;
         let pjs = &self.pair_j_side;
         let one_thread = self.direct_j.one_thread;
+        let stride = self.direct_j.stride;
         let sums = Disjoint::new(&mut self.direct_j.sums);
         let wf = &self.wall_forces;
         let half = if kick { 0.5 * self.dt_s } else { 0.0 };
@@ -1116,9 +1120,13 @@ impl Simulation {
                     // pairs across blocks (by a one-thread stage, or here from the
                     // j-ordered buffer)
                     // SAFETY: element k is particle k's only, and one task handles it
-                    let [inside, mut across] = std::mem::take(unsafe { sums.get_mut(k) });
-                    if !one_thread {
-                        // `across` is zero here; an apart pair's side was not written
+                    let inside = std::mem::take(unsafe { sums.get_mut(stride * k) });
+                    let mut across = JSum::default();
+                    if one_thread {
+                        // SAFETY: as above
+                        across = std::mem::take(unsafe { sums.get_mut(stride * k + 1) });
+                    } else {
+                        // an apart pair's side was not written
                         let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
                         for (c, &on) in pjs[s0..s1].iter().zip(&adj.j_live[s0..s1]) {
                             if on != 0 {
