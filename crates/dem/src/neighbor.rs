@@ -73,6 +73,9 @@ pub struct Adjacency {
     /// the pair was apart (its side is then not written, and the gather skips it).
     pub j_live: Vec<u8>,
     cursor: Vec<u32>,
+    /// Per contact block, its pairs across blocks as (j, pair index) in
+    /// visiting order (the j side's first pass, reused buffers).
+    across_of_block: Vec<Vec<(u32, u32)>>,
     /// The j side (`j_start` … `j_live`) describes the current list. A rebuild
     /// leaves it out; a contact stage on more than one thread builds it
     /// ([`Adjacency::ensure_j_side`]), one on one thread hands body j its share
@@ -114,11 +117,10 @@ impl Adjacency {
         if self.j_built {
             return;
         }
-        let visit = visiting_order(&self.i_run, pairs);
         build_j_side(
-            self.i_run.len(),
-            pairs.len(),
-            visit,
+            &self.i_run,
+            pairs,
+            &mut self.across_of_block,
             &mut self.j_start,
             &mut self.j_entries,
             &mut self.j_slot,
@@ -821,63 +823,69 @@ pub const NO_SLOT: u32 = u32::MAX;
 
 /// The j side of the adjacency: per body j, the pairs across contact blocks
 /// where it is body j (CSR), in the order the contact stage visits them
-/// (`visit` gives (pair index, i, j) for every pair in that order: particles in
-/// store order, each one's run as body i in list order). The gather sums body
+/// (particles in store order, each one's run as body i in list order; a first
+/// pass per contact block in parallel, then a counting sort by j of the pairs
+/// across blocks alone). The gather sums body
 /// j's shares in this order, which is also the order in which a one-thread
 /// contact stage adds them directly. Pairs inside a block get [`NO_SLOT`].
 #[allow(clippy::too_many_arguments)]
-fn build_j_side<I: Iterator<Item = (u32, u32, u32)> + Clone>(
-    n: usize,
-    n_pairs: usize,
-    visit: I,
+fn build_j_side(
+    i_run: &[[u32; 2]],
+    pairs: &[PairEntry],
+    across_of_block: &mut Vec<Vec<(u32, u32)>>,
     j_start: &mut Vec<u32>,
     j_entries: &mut Vec<u32>,
     j_slot: &mut Vec<u32>,
     j_live: &mut Vec<u8>,
     cursor: &mut Vec<u32>,
 ) {
+    let n = i_run.len();
     let shift = contact_block_shift(n);
-    let across = |i: u32, j: u32| (i >> shift) != (j >> shift);
+    let block = 1usize << shift;
+    // the blocks in parallel: each lists its pairs across blocks in visiting
+    // order, so the lists concatenated in block order are in visiting order
+    across_of_block.resize_with(n.div_ceil(block), Vec::new);
+    across_of_block
+        .par_iter_mut()
+        .enumerate()
+        .for_each(|(b, out)| {
+            out.clear();
+            let (first, last) = (b * block, ((b + 1) * block).min(n));
+            for (i, &[a, len]) in (first..last).zip(&i_run[first..last]) {
+                for (k, e) in (a..a + len).zip(&pairs[a as usize..(a + len) as usize]) {
+                    if (i >> shift) != (e.j as usize >> shift) {
+                        out.push((e.j, k));
+                    }
+                }
+            }
+        });
+    let n_across: usize = across_of_block.iter().map(Vec::len).sum();
+    // then the counting sort by j of the pairs across blocks only
     j_start.clear();
     j_start.resize(n + 1, 0);
-    let mut n_across = 0;
-    for (_, i, j) in visit.clone() {
-        if across(i, j) {
-            j_start[j as usize + 1] += 1;
-            n_across += 1;
-        }
+    for &(j, _) in across_of_block.iter().flatten() {
+        j_start[j as usize + 1] += 1;
     }
     for k in 0..n {
         j_start[k + 1] += j_start[k];
     }
     overwritten(j_entries, n_across);
-    overwritten(j_slot, n_pairs);
+    overwritten(j_slot, pairs.len());
+    j_slot
+        .par_iter_mut()
+        .with_min_len(1 << 14)
+        .for_each(|s| *s = NO_SLOT);
     j_live.clear();
     headroom(j_live, n_across);
     j_live.resize(n_across, 0);
     cursor.clear();
     cursor.extend_from_slice(&j_start[..n]);
-    for (k, i, j) in visit {
-        if across(i, j) {
-            let at = &mut cursor[j as usize];
-            j_entries[*at as usize] = k;
-            j_slot[k as usize] = *at;
-            *at += 1;
-        } else {
-            j_slot[k as usize] = NO_SLOT;
-        }
+    for &(j, k) in across_of_block.iter().flatten() {
+        let at = &mut cursor[j as usize];
+        j_entries[*at as usize] = k;
+        j_slot[k as usize] = *at;
+        *at += 1;
     }
-}
-
-/// (pair index, i, j) of every pair in the contact stage's visiting order.
-fn visiting_order<'a>(
-    i_run: &'a [[u32; 2]],
-    pairs: &'a [PairEntry],
-) -> impl Iterator<Item = (u32, u32, u32)> + Clone + 'a {
-    i_run
-        .iter()
-        .flat_map(|&[a, len]| a..a + len)
-        .map(|k| (k, pairs[k as usize].i, pairs[k as usize].j))
 }
 
 /// `v` at length `len` for a caller that overwrites every element: only the
