@@ -1359,18 +1359,22 @@ mod tests {
     use super::*;
     use crate::material::{Interaction, Material, MaterialTable};
 
-    /// Two pressed spheres sheared against each other, plus a third far away.
-    fn sheared_pair() -> Simulation {
-        let m = Material::new("grain", 2500.0, 1e8, 0.3);
-        let table = MaterialTable::new(
-            vec![m],
+    /// One frictional, non-cohesive grain material of shear modulus `g_pa`.
+    fn grain_table(g_pa: f64) -> MaterialTable {
+        MaterialTable::new(
+            vec![Material::new("grain", 2500.0, g_pa, 0.3)],
             Interaction {
                 restitution: 0.5,
                 friction: 0.5,
                 rolling_friction: 0.1,
                 surface_energy_j_per_m2: 0.0,
             },
-        );
+        )
+    }
+
+    /// Two pressed spheres sheared against each other, plus a third far away.
+    fn sheared_pair() -> Simulation {
+        let table = grain_table(1e8);
         let r = 0.01;
         let spheres = [
             SphereSpec {
@@ -1436,16 +1440,7 @@ mod tests {
     /// A jittered column of spheres dropping into a box: contacts, walls and
     /// several neighbour rebuilds within a few hundred steps.
     fn falling_column() -> Simulation {
-        let m = Material::new("grain", 2500.0, 1e6, 0.3);
-        let table = MaterialTable::new(
-            vec![m],
-            Interaction {
-                restitution: 0.5,
-                friction: 0.5,
-                rolling_friction: 0.1,
-                surface_energy_j_per_m2: 0.0,
-            },
-        );
+        let table = grain_table(1e6);
         let mut spheres = Vec::new();
         for k in 0..160u32 {
             let (a, b, c) = (k % 4, (k / 4) % 4, k / 16);
