@@ -100,11 +100,10 @@ struct DirectJ {
     /// its `across` sum follows it, so that one pair's update touches one place;
     /// on more threads (stride 1) the buffer holds the pairs across blocks and
     /// the gather reads half the bytes.
+    /// 2 when the last contact stage ran on one thread (`across` holds the
+    /// pairs across blocks; `pair_j_side` otherwise).
     sums: Vec<JSum>,
     stride: usize,
-    /// The last contact stage ran on one thread: `across` holds the pairs
-    /// across blocks (`pair_j_side` otherwise).
-    one_thread: bool,
 }
 
 /// What a pair contact hands to body j, stored in j order so the gather reads
@@ -178,22 +177,22 @@ impl<T> Disjoint<T> {
         unsafe { &mut *self.0.add(k) }
     }
 
-    /// Hint the cache to fetch bytes `[offset, offset + len)` of element `k`
-    /// for writing (a no-op past the end or off x86-64).
+    /// Hint the cache to fetch element `k` (its first and last byte) for
+    /// writing (a no-op past the end or off x86-64).
     #[inline(always)]
-    fn prefetch_write(&self, k: usize, offset: usize, len: usize) {
+    fn prefetch_write(&self, k: usize) {
         #[cfg(target_arch = "x86_64")]
         if k < self.1 {
             use std::arch::x86_64::{_mm_prefetch, _MM_HINT_ET0};
-            // SAFETY: a prefetch has no effect on memory; the range is inside element k
+            // SAFETY: a prefetch has no effect on memory; both bytes are inside element k
             unsafe {
-                let p = self.0.add(k).cast::<i8>().add(offset);
+                let p = self.0.add(k).cast::<i8>();
                 _mm_prefetch(p, _MM_HINT_ET0);
-                _mm_prefetch(p.add(len - 1), _MM_HINT_ET0);
+                _mm_prefetch(p.add(size_of::<T>() - 1), _MM_HINT_ET0);
             }
         }
         #[cfg(not(target_arch = "x86_64"))]
-        let _ = (k, offset, len);
+        let _ = k;
     }
 
     /// # Safety
@@ -204,6 +203,30 @@ impl<T> Disjoint<T> {
         // SAFETY: in bounds (checked); exclusive by the caller's contract
         unsafe { self.0.add(k).write(value) }
     }
+}
+
+/// The first half of a velocity-Verlet step for one particle: kick v and ω by
+/// half a step with force `f` and torque `t`, drift x by a whole step; returns
+/// the squared displacement from the rebuild reference `x0`. `step_fused` and
+/// the fused gather both call it, so the two give the same bits.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn first_half(
+    x: &mut DVec3,
+    v: &mut DVec3,
+    w: &mut DVec3,
+    f: DVec3,
+    t: DVec3,
+    inv_mass: f64,
+    inv_inertia: f64,
+    x0: DVec3,
+    dt: f64,
+) -> f64 {
+    let half = 0.5 * dt;
+    *v += f * (half * inv_mass);
+    *w += t * (half * inv_inertia);
+    *x += *v * dt;
+    (*x - x0).length_squared()
 }
 
 /// Everything placed in a simulation at the start.
@@ -573,7 +596,6 @@ impl Simulation {
     /// arithmetic is the same, so are the bits.
     fn step_fused(&mut self, drift_next: bool) -> Result<()> {
         let t0 = Instant::now();
-        let half = 0.5 * self.dt_s;
         let dt = self.dt_s;
         let p = &mut self.particles;
         let reference = &self.reference_position_m;
@@ -591,10 +613,7 @@ impl Simulation {
                 .zip(reference.par_iter())
                 .with_min_len(1024)
                 .map(|(((((((x, v), w), f), t), im), ii), x0)| {
-                    *v += *f * (half * *im);
-                    *w += *t * (half * *ii);
-                    *x += *v * dt;
-                    (*x - *x0).length_squared()
+                    first_half(x, v, w, *f, *t, *im, *ii, *x0, dt)
                 })
                 .reduce(|| 0.0, f64::max)
         };
@@ -682,7 +701,6 @@ impl Simulation {
                 self.pair_j_side.resize(n_across, JSide::default());
             }
         }
-        self.direct_j.one_thread = direct;
         let mats = &self.materials;
         let models = self.config.models;
         let dt = self.dt_s;
@@ -857,7 +875,7 @@ impl Simulation {
                             let across =
                                 (b.owner[l] as usize >> block_shift != j >> block_shift) as usize;
                             if direct || across == 0 {
-                                sums.prefetch_write(stride * j + across, 0, size_of::<JSum>());
+                                sums.prefetch_write(stride * j + across);
                             }
                         }
                         b.evaluate(dt, rolling_law);
@@ -1077,8 +1095,8 @@ impl Simulation {
         let p = &mut self.particles;
         let adj = &self.adjacency;
         let pjs = &self.pair_j_side;
-        let one_thread = self.direct_j.one_thread;
         let stride = self.direct_j.stride;
+        let one_thread = stride == 2;
         let sums = Disjoint::new(&mut self.direct_j.sums);
         let wf = &self.wall_forces;
         let half = if kick { 0.5 * self.dt_s } else { 0.0 };
@@ -1092,10 +1110,8 @@ impl Simulation {
             &self.tool_torque_nm,
             &self.tool_rolling_nm,
         );
-        // (the reference positions are only read with `drift`, which the caller
-        // sets only after a rebuild has made them)
-        let no_reference = [DVec3::ZERO; 0];
-        let reference: &[DVec3] = if drift { reference } else { &no_reference };
+        // (the reference positions are only read with `drift`; a rebuild has
+        // made them by then)
         assert!(!drift || reference.len() == p.len());
         let max_disp2 = p
             .force_n
@@ -1170,12 +1186,7 @@ impl Simulation {
                     }
                     if drift {
                         // the next step's first half, as `step_fused` does it
-                        let h = 0.5 * dt;
-                        let v = new_v + force * (h * *im);
-                        let w = new_w + torque * (h * *ii);
-                        let x_new = *x + v * dt;
-                        (*v_out, *w_out, *x) = (v, w, x_new);
-                        (x_new - reference[k]).length_squared()
+                        first_half(x, v_out, w_out, force, torque, *im, *ii, reference[k], dt)
                     } else {
                         0.0
                     }
