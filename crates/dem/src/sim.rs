@@ -849,6 +849,12 @@ impl Simulation {
         };
         // the common laws (no cohesion, EDEM's or LIGGGHTS' constant rolling torque) run in batches
         if let Some(rolling_law) = BatchRolling::for_models(&models, mats) {
+            // one particle material (the common case): every contact has the same
+            // pair parameters, set once per batch instead of once per contact
+            let uniform = mat
+                .first()
+                .filter(|&&m0| mat.iter().all(|&m| m == m0))
+                .map(|&m0| mats.pair(m0 as usize, m0 as usize));
             // one task per contact block (it owns the block's `inside` sums)
             let block = 1usize << block_shift;
             force_n
@@ -859,6 +865,9 @@ impl Simulation {
                 .for_each(|(task, ((force_out, torque_out), rolling_out))| {
                     let first = task * block;
                     let mut b = PairBatch::default();
+                    if let Some(p) = uniform {
+                        b.fill_parameters(p);
+                    }
                     // particles [pending, i) have their contacts in the batch
                     let mut pending = first;
                     // evaluate the batch, then sum each pending particle's share in run order
@@ -953,27 +962,27 @@ impl Simulation {
                                 }
                                 continue;
                             }
-                            // no cohesion anywhere, so the pair parameters matter only when touching
-                            let params = mats.pair(mat_i, mat[j] as usize);
-                            b.push(
-                                &BatchInput {
-                                    separation_m: d,
-                                    distance2_m2: dist2,
-                                    radius_i_m: ri,
-                                    radius_j_m: rj,
-                                    mass_i_kg: mi,
-                                    mass_j_kg: mass[j],
-                                    velocity_i_m_per_s: vel_i,
-                                    velocity_j_m_per_s: vel[j],
-                                    omega_i_rad_per_s: omg_i,
-                                    omega_j_rad_per_s: omg[j],
-                                    tangential_m: h.tangential_m,
-                                },
-                                params,
-                                k as u32,
-                                slot as u32,
-                                i as u32,
-                            );
+                            let input = BatchInput {
+                                separation_m: d,
+                                distance2_m2: dist2,
+                                radius_i_m: ri,
+                                radius_j_m: rj,
+                                mass_i_kg: mi,
+                                mass_j_kg: mass[j],
+                                velocity_i_m_per_s: vel_i,
+                                velocity_j_m_per_s: vel[j],
+                                omega_i_rad_per_s: omg_i,
+                                omega_j_rad_per_s: omg[j],
+                                tangential_m: h.tangential_m,
+                            };
+                            let (k, slot, i) = (k as u32, slot as u32, i as u32);
+                            if uniform.is_some() {
+                                b.push_kinematics(&input, k, slot, i);
+                            } else {
+                                // no cohesion anywhere, so the pair parameters matter
+                                // only when touching
+                                b.push(&input, mats.pair(mat_i, mat[j] as usize), k, slot, i);
+                            }
                         }
                     }
                     flush(

@@ -188,6 +188,32 @@ impl PairBatch {
     #[inline]
     pub fn push(&mut self, c: &BatchInput, p: &PairParameters, pair: u32, slot: u32, owner: u32) {
         let l = self.len;
+        self.push_kinematics(c, pair, slot, owner);
+        self.modulus_pa[l] = p.effective_modulus_pa;
+        self.shear_modulus_pa[l] = p.effective_shear_modulus_pa;
+        self.damping_factor[l] = p.damping_factor;
+        self.friction[l] = p.friction;
+        self.rolling_friction[l] = p.rolling_friction;
+        self.tangential_damping_ratio[l] = p.tangential_damping_ratio;
+    }
+
+    /// Set every lane's pair parameters to `p`: where all contacts share one
+    /// material pair, [`Self::push_kinematics`] then appends a contact without
+    /// writing them each time.
+    pub fn fill_parameters(&mut self, p: &PairParameters) {
+        self.modulus_pa = [p.effective_modulus_pa; LANES];
+        self.shear_modulus_pa = [p.effective_shear_modulus_pa; LANES];
+        self.damping_factor = [p.damping_factor; LANES];
+        self.friction = [p.friction; LANES];
+        self.rolling_friction = [p.rolling_friction; LANES];
+        self.tangential_damping_ratio = [p.tangential_damping_ratio; LANES];
+    }
+
+    /// Append one contact but leave its lane's pair parameters as they are
+    /// (set by [`Self::fill_parameters`]); the batch must not be full.
+    #[inline]
+    pub fn push_kinematics(&mut self, c: &BatchInput, pair: u32, slot: u32, owner: u32) {
+        let l = self.len;
         assert!(l < LANES);
         let vectors = [
             (&mut self.separation_m, c.separation_m),
@@ -207,12 +233,6 @@ impl PairBatch {
         self.radius_j_m[l] = c.radius_j_m;
         self.mass_i_kg[l] = c.mass_i_kg;
         self.mass_j_kg[l] = c.mass_j_kg;
-        self.modulus_pa[l] = p.effective_modulus_pa;
-        self.shear_modulus_pa[l] = p.effective_shear_modulus_pa;
-        self.damping_factor[l] = p.damping_factor;
-        self.friction[l] = p.friction;
-        self.rolling_friction[l] = p.rolling_friction;
-        self.tangential_damping_ratio[l] = p.tangential_damping_ratio;
         self.pair[l] = pair;
         self.slot[l] = slot;
         self.owner[l] = owner;
