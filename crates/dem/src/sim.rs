@@ -1460,7 +1460,11 @@ mod tests {
     /// A jittered column of spheres dropping into a box: contacts, walls and
     /// several neighbour rebuilds within a few hundred steps.
     fn falling_column() -> Simulation {
-        let table = grain_table(1e6);
+        falling_column_of(grain_table(1e6), |_| 0)
+    }
+
+    /// [`falling_column`] with its materials: sphere k is of `material(k)`.
+    fn falling_column_of(table: MaterialTable, material: impl Fn(u32) -> usize) -> Simulation {
         let mut spheres = Vec::new();
         for k in 0..160u32 {
             let (a, b, c) = (k % 4, (k / 4) % 4, k / 16);
@@ -1474,11 +1478,40 @@ mod tests {
                     0.012 + 0.0235 * c as f64,
                 ),
                 r,
-                0,
+                material(k),
             ));
         }
         let walls = crate::wall::box_walls(DVec3::ZERO, DVec3::new(0.105, 0.105, 0.5), 0, true);
         Simulation::new(SimConfig::default(), table, &spheres, walls).unwrap()
+    }
+
+    /// With one particle material the batch takes the pair parameters once per
+    /// batch; with two (here identical) materials it takes them per contact.
+    /// Both must give the same bits.
+    #[test]
+    fn one_material_shortcut_gives_the_bits_of_per_contact_parameters() {
+        let one = grain_table(1e6);
+        let grain = one.materials[0].clone();
+        let mut twin = grain.clone();
+        twin.name = "grain twin".into();
+        let two = MaterialTable::new(vec![grain, twin], one.interactions[0]);
+        let mut a = falling_column();
+        let mut b = falling_column_of(two, |k| (k % 3 == 0) as usize);
+        a.run(600).unwrap();
+        b.run(600).unwrap();
+        assert!(a.pair_contacts_touching() > 100);
+        let bits = |s: &Simulation| {
+            let p = &s.particles;
+            let v: Vec<[u64; 3]> = p
+                .position_m
+                .iter()
+                .chain(&p.velocity_m_per_s)
+                .chain(&p.angular_velocity_rad_per_s)
+                .map(|x| [x.x.to_bits(), x.y.to_bits(), x.z.to_bits()])
+                .collect();
+            v
+        };
+        assert_eq!(bits(&a), bits(&b));
     }
 
     #[test]
