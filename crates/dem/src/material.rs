@@ -153,8 +153,10 @@ pub enum RollingModel {
     /// EDEM "standard": constant directional torque −μ_r F_n R_i ω̂_i per particle.
     #[default]
     ConstantTorque,
-    /// LIGGGHTS `cdt`: −μ_r R* F_n ω̂_rel with the relative spin ω_i − ω_j, equal and
-    /// opposite on the two bodies (for like-for-like comparisons with LIGGGHTS).
+    /// LIGGGHTS `cdt`: −μ_r R* F_n ω̂_rel with the relative spin ω_i − ω_j, less its
+    /// component along the contact normal (LIGGGHTS' default, `torsionTorque off`),
+    /// equal and opposite on the two bodies (for like-for-like comparisons with
+    /// LIGGGHTS). Walls: ω_rel = ω_i and R* = R_i.
     RelativeConstantTorque,
     /// Elastic–plastic spring–dashpot (EDEM type C, Ai et al. 2011), damping ratio η_r.
     ElasticPlastic { damping_ratio: f64 },

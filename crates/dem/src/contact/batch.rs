@@ -20,8 +20,9 @@ pub enum BatchRolling {
     /// `RollingModel::ConstantTorque`: the magnitudes μ_r F_n R_i, R_j go out in
     /// `rolling_i_nm`/`rolling_j_nm`; the torques hold the tangential part only.
     Edem,
-    /// `RollingModel::RelativeConstantTorque`: −μ_r F_n R* ω̂_rel added to
-    /// torque i and subtracted from torque j; the magnitudes are 0.
+    /// `RollingModel::RelativeConstantTorque`: −μ_r F_n R* ω̂_rel less its
+    /// torsion part, added to torque i and subtracted from torque j; the
+    /// magnitudes are 0.
     Relative,
 }
 
@@ -403,7 +404,8 @@ impl PairBatch {
             let (mut jx, mut jy, mut jz) = (lj * ax, lj * ay, lj * az);
             let mur = self.rolling_friction[l];
             let (mag_i, mag_j) = if RELATIVE {
-                // LIGGGHTS' cdt: −μ_r F_n R* ω̂_rel on i, the opposite on j, added
+                // LIGGGHTS' cdt: −μ_r F_n R* ω̂_rel (less its torsion part) on i,
+                // the opposite on j, added
                 // only where the scalar law adds it (μ_r > 0; a zero torque still
                 // turns a −0 into +0 there)
                 let (wx, wy, wz) = (wix[l] - wjx[l], wiy[l] - wjy[l], wiz[l] - wjz[l]);
@@ -415,6 +417,9 @@ impl PairBatch {
                 } else {
                     (wx * s, wy * s, wz * s)
                 };
+                // less its torsion part (the scalar law's t − n (t·n))
+                let t_dot_n = rx * nx + ry * ny + rz * nz;
+                let (rx, ry, rz) = (rx - nx * t_dot_n, ry - ny * t_dot_n, rz - nz * t_dot_n);
                 let add = mur > 0.0;
                 (ix, iy, iz) = if add {
                     (ix + rx, iy + ry, iz + rz)

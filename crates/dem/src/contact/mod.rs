@@ -219,11 +219,12 @@ pub fn evaluate(
             }
             RollingModel::RelativeConstantTorque => {
                 let w = k.omega_i_rad_per_s - k.omega_j_rad_per_s;
-                let t = rolling::constant_torque(
+                let t = rolling::relative_constant_torque(
                     p.rolling_friction,
                     normal.limit_n,
                     k.effective_radius_m,
                     w,
+                    n,
                 );
                 torque_i += t;
                 torque_j -= t;

@@ -1,6 +1,6 @@
 //! Rolling resistance: EDEM's standard constant directional torque (its
 //! per-contact magnitude, and the per-body implicit step that applies it), the
-//! LIGGGHTS `cdt` relative-spin variant, and the elastic–plastic spring–dashpot
+//! LIGGGHTS `cdt` relative-spin variant (torsion part removed, as LIGGGHTS does), and the elastic–plastic spring–dashpot
 //! (EDEM type C, Ai et al. 2011). Pure functions.
 
 use glam::DVec3;
@@ -19,6 +19,28 @@ pub fn constant_torque(
         return DVec3::ZERO;
     }
     omega * (-rolling_friction * normal_force_n * lever_m / w2.sqrt())
+}
+
+/// LIGGGHTS `cdt` on body i: −μ_r F_n R* ω̂_rel with the relative spin
+/// ω_rel = ω_i − ω_j, less its component along the contact normal `normal`
+/// (LIGGGHTS removes the torsion part of this torque unless `torsionTorque` is
+/// on; body j gets the opposite). The torque is not rescaled after the removal,
+/// as in LIGGGHTS: a spin about the normal alone gives none.
+#[inline]
+pub fn relative_constant_torque(
+    rolling_friction: f64,
+    normal_force_n: f64,
+    effective_radius_m: f64,
+    omega_rel: DVec3,
+    normal: DVec3,
+) -> DVec3 {
+    let t = constant_torque(
+        rolling_friction,
+        normal_force_n,
+        effective_radius_m,
+        omega_rel,
+    );
+    t - normal * t.dot(normal)
 }
 
 /// Magnitude μ_r F_n R_i of EDEM's standard rolling torque on one body from one
@@ -131,6 +153,23 @@ mod tests {
         assert_eq!(constant_torque(0.2, 10.0, 0.01, DVec3::ZERO), DVec3::ZERO);
         assert!((constant_torque_moment_nm(0.2, 10.0, 0.01) - 0.02).abs() < 1e-15);
         assert_eq!(constant_torque_moment_nm(0.2, -1.0, 0.01), 0.0);
+    }
+
+    #[test]
+    fn relative_constant_torque_has_no_torsion_part() {
+        let n = DVec3::new(0.0, 0.0, 1.0);
+        // a spin in the contact plane: the full −μ_r F_n R* ω̂_rel
+        let w = DVec3::new(0.0, 3.0, 0.0);
+        let t = relative_constant_torque(0.2, 10.0, 0.005, w, n);
+        assert!((t - DVec3::new(0.0, -0.01, 0.0)).length() < 1e-15);
+        // a spin about the normal alone (torsion): nothing
+        let t = relative_constant_torque(0.2, 10.0, 0.005, DVec3::new(0.0, 0.0, 5.0), n);
+        assert_eq!(t, DVec3::ZERO);
+        // a mixed spin: the in-plane part of the full-magnitude torque, not rescaled
+        let w = DVec3::new(0.0, 3.0, 4.0);
+        let t = relative_constant_torque(0.2, 10.0, 0.005, w, n);
+        assert!(t.dot(n).abs() < 1e-18);
+        assert!((t - DVec3::new(0.0, -0.01 * 0.6, 0.0)).length() < 1e-15);
     }
 
     #[test]
