@@ -42,7 +42,7 @@ struct SettleArgs {
     #[arg(long, default_value = "soft")]
     variant: String,
     /// Rolling friction: edem (constant torque on each body's own spin, R_i; default),
-    /// liggghts (LIGGGHTS cdt: relative spin, R*) or epsd (elastic-plastic spring).
+    /// liggghts (LIGGGHTS cdt: relative spin, R*, no torsion part) or epsd (elastic-plastic spring).
     #[arg(long, default_value = "edem")]
     rolling: String,
     /// Worker threads (default: all cores).

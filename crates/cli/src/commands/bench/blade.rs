@@ -54,7 +54,7 @@ pub struct BladeArgs {
     #[arg(long, default_value = "soft")]
     variant: String,
     /// Rolling friction: edem (constant torque on each body's own spin, R_i; default)
-    /// or liggghts (LIGGGHTS cdt: relative spin, R*).
+    /// or liggghts (LIGGGHTS cdt: relative spin, R*, no torsion part).
     #[arg(long, default_value = "edem")]
     rolling: String,
     /// Settled bed data file (default: shared/peers/data/bed.data).
