@@ -30,7 +30,16 @@ fn top_of(sim: &Simulation) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
+type AnyError = Box<dyn std::error::Error + Send + Sync>;
+
+fn main() -> Result<(), AnyError> {
+    // in a pool of its own, with the other workers kept awake between the
+    // step's parallel regions (as `soilbin bench` does): stepping from outside
+    // a pool hands every region to the pool and sleeps on it (docs/dem.md)
+    dem::with_threads(None, || dem::with_workers_awake(run))?
+}
+
+fn run() -> Result<(), AnyError> {
     let mut out = PathBuf::from("out/plough");
     let mut target_clumps = 3000usize;
     let mut every = 200u64;

@@ -444,12 +444,19 @@ impl Simulation {
 /// clump and step.
 #[inline]
 fn half_angle_sin_cos(theta: f64) -> (f64, f64) {
+    // the series' coefficients as products: a division by a constant stays a
+    // division (1/6 is not exact), and ten of them per clump and step, in the
+    // dependency chain of the five sub-rotations, were most of the clump stage
+    const C6: f64 = 1.0 / 6.0;
+    const C12: f64 = 1.0 / 12.0;
+    const C20: f64 = 1.0 / 20.0;
+    const C30: f64 = 1.0 / 30.0;
     let h = 0.5 * theta;
     if h.abs() < 0.005 {
         let h2 = h * h;
         (
-            h * (1.0 - h2 / 6.0 * (1.0 - h2 / 20.0)),
-            1.0 - h2 / 2.0 * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0)),
+            h * (1.0 - h2 * C6 * (1.0 - h2 * C20)),
+            1.0 - h2 * 0.5 * (1.0 - h2 * C12 * (1.0 - h2 * C30)),
         )
     } else {
         h.sin_cos()

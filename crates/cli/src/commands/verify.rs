@@ -17,7 +17,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let rows = dem::verify::run(args.only.as_deref()).map_err(anyhow::Error::msg)?;
+    // inside a pool: parallel regions started from outside one hand each job
+    // over to the pool and sleep on it
+    let rows = dem::with_threads(None, || dem::verify::run(args.only.as_deref()))?
+        .map_err(anyhow::Error::msg)?;
     let failed = rows.iter().filter(|c| !c.pass).count();
     if args.json {
         let out = serde_json::json!({
