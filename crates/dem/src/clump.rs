@@ -30,6 +30,7 @@ use geometry::ClumpTemplate;
 use crate::error::{DemError, Result};
 use crate::material::MaterialTable;
 use crate::particles::SphereSpec;
+use crate::rotor4;
 use crate::sim::Simulation;
 
 /// One clump as the user places it.
@@ -306,23 +307,40 @@ impl Simulation {
         let dt = self.dt_s;
         let half = 0.5 * dt;
         let c = &mut self.clumps;
+        // groups of four: the rotor runs four clumps side by side (`rotor4`,
+        // the same bits as one at a time)
+        const G: usize = rotor4::LANES;
         c.position_m
-            .par_iter_mut()
-            .zip(c.orientation.par_iter_mut())
-            .zip(c.velocity_m_per_s.par_iter_mut())
-            .zip(c.angular_momentum_nms.par_iter_mut())
-            .zip(c.angular_velocity_rad_per_s.par_iter_mut())
-            .zip(c.force_n.par_iter())
-            .zip(c.torque_nm.par_iter())
-            .zip(c.mass_kg.par_iter())
-            .zip(c.principal_inertia_kg_m2.par_iter())
-            .with_min_len(512)
+            .par_chunks_mut(G)
+            .zip(c.orientation.par_chunks_mut(G))
+            .zip(c.velocity_m_per_s.par_chunks_mut(G))
+            .zip(c.angular_momentum_nms.par_chunks_mut(G))
+            .zip(c.angular_velocity_rad_per_s.par_chunks_mut(G))
+            .zip(c.force_n.par_chunks(G))
+            .zip(c.torque_nm.par_chunks(G))
+            .zip(c.mass_kg.par_chunks(G))
+            .zip(c.principal_inertia_kg_m2.par_chunks(G))
+            .with_min_len(128)
             .for_each(|((((((((x, q), v), l), w), f), t), m), i)| {
-                *v += *f * (half / *m);
-                *l += *t * half;
-                *x += *v * dt;
-                *q = free_rotation(*q, *l, *i, dt);
-                *w = angular_velocity(*q, *l, *i);
+                for k in 0..x.len() {
+                    v[k] += f[k] * (half / m[k]);
+                    l[k] += t[k] * half;
+                    x[k] += v[k] * dt;
+                }
+                if let (Ok(q4), Ok(l4), Ok(i4)) = (
+                    <&[DQuat; G]>::try_from(&q[..]),
+                    <&[DVec3; G]>::try_from(&l[..]),
+                    <&[DVec3; G]>::try_from(i),
+                ) {
+                    let (q_new, w_new) = rotor4::rotate_lanes(q4, l4, i4, dt);
+                    q.copy_from_slice(&q_new);
+                    w.copy_from_slice(&w_new);
+                } else {
+                    for k in 0..x.len() {
+                        q[k] = free_rotation(q[k], l[k], i[k], dt);
+                        w[k] = angular_velocity(q[k], l[k], i[k]);
+                    }
+                }
             });
         self.place_members(true)
     }
@@ -438,29 +456,38 @@ impl Simulation {
     }
 }
 
+/// Below this |θ/2| the series of [`half_angle_series`] is exact to rounding.
+pub(crate) const HALF_ANGLE_SERIES_LIMIT: f64 = 0.005;
+
 /// sin and cos of θ/2. DEM steps turn by tiny angles (ω·dt ~ 1e-4), where
 /// the series to (θ/2)⁵ is exact to rounding (next term < 1e-19 for |θ| < 0.01)
 /// and several times cheaper than `sin_cos`, which is needed five times per
 /// clump and step.
 #[inline]
-fn half_angle_sin_cos(theta: f64) -> (f64, f64) {
-    // the series' coefficients as products: a division by a constant stays a
-    // division (1/6 is not exact), and ten of them per clump and step, in the
-    // dependency chain of the five sub-rotations, were most of the clump stage
+pub(crate) fn half_angle_sin_cos(theta: f64) -> (f64, f64) {
+    let h = 0.5 * theta;
+    if h.abs() < HALF_ANGLE_SERIES_LIMIT {
+        half_angle_series(theta)
+    } else {
+        h.sin_cos()
+    }
+}
+
+/// The series of [`half_angle_sin_cos`] (for |θ/2| < [`HALF_ANGLE_SERIES_LIMIT`]).
+#[inline(always)]
+pub(crate) fn half_angle_series(theta: f64) -> (f64, f64) {
+    // the coefficients as products: a division by a constant stays a division
+    // (1/6 is not exact), ten per clump and step in the rotor's dependent chain
     const C6: f64 = 1.0 / 6.0;
     const C12: f64 = 1.0 / 12.0;
     const C20: f64 = 1.0 / 20.0;
     const C30: f64 = 1.0 / 30.0;
     let h = 0.5 * theta;
-    if h.abs() < 0.005 {
-        let h2 = h * h;
-        (
-            h * (1.0 - h2 * C6 * (1.0 - h2 * C20)),
-            1.0 - h2 * 0.5 * (1.0 - h2 * C12 * (1.0 - h2 * C30)),
-        )
-    } else {
-        h.sin_cos()
-    }
+    let h2 = h * h;
+    (
+        h * (1.0 - h2 * C6 * (1.0 - h2 * C20)),
+        1.0 - h2 * 0.5 * (1.0 - h2 * C12 * (1.0 - h2 * C30)),
+    )
 }
 
 #[cfg(test)]

@@ -16,6 +16,7 @@ pub mod material;
 pub mod neighbor;
 pub mod output;
 pub mod particles;
+mod rotor4;
 pub mod settle;
 pub mod sim;
 pub mod timestep;
