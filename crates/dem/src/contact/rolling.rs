@@ -1,7 +1,8 @@
 //! Rolling resistance: EDEM's standard constant directional torque (its
 //! per-contact magnitude, and the per-body implicit step that applies it), the
-//! LIGGGHTS `cdt` relative-spin variant (torsion part removed, as LIGGGHTS does), and the elastic–plastic spring–dashpot
-//! (EDEM type C, Ai et al. 2011). Pure functions.
+//! LIGGGHTS `cdt` relative-spin variant (torsion part removed, as LIGGGHTS
+//! does), and the elastic–plastic spring–dashpot (EDEM type C, Ai et al. 2011).
+//! Pure functions.
 
 use glam::DVec3;
 
