@@ -193,8 +193,19 @@ fn run() -> Result<(), AnyError> {
     let t0 = Instant::now();
     let mut steps = 0u64;
     while !sim.tools[0].finished() {
-        sim.step_once()?;
-        steps += 1;
+        // whole runs up to the next CSV row (`run` fuses the steps), one step
+        // at a time near the end of the schedule so that the run stops on the
+        // step the plate does
+        let near_end = sim.tools[0].time_left_s() < 20.0 * sim.dt_s;
+        let to_row = 10 - steps % 10;
+        let to_frame = if every == 0 {
+            u64::MAX
+        } else {
+            every - steps % every
+        };
+        let chunk = if near_end { 1 } else { to_row.min(to_frame) };
+        sim.run(chunk)?;
+        steps += chunk;
         if steps.is_multiple_of(10) {
             csv.record(&sim)?;
         }

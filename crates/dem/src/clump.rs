@@ -377,8 +377,12 @@ impl Simulation {
     }
 
     /// Sum the members' forces into each clump (gravity once on the body), and
-    /// with `kick` apply the second half-step and update the members' velocities.
-    pub(crate) fn clump_forces(&mut self, kick: bool) -> Result<()> {
+    /// with `kick` apply the second half-step, and then (with `place`) update
+    /// the members' velocities. A member's state between steps matters only to
+    /// a caller: the next step's first half places every member from its body
+    /// (the spheres' first half leaves members alone), so `run` leaves `place`
+    /// out for every step but its last, with the same bits.
+    pub(crate) fn clump_forces(&mut self, kick: bool, place: bool) -> Result<()> {
         if self.clumps.is_empty() {
             return Ok(());
         }
@@ -449,7 +453,7 @@ impl Simulation {
                 ),
             });
         }
-        if kick {
+        if kick && place {
             self.place_members(false);
         }
         Ok(())

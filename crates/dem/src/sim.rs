@@ -465,7 +465,7 @@ impl Simulation {
         sim.tool_contacts();
         sim.gather(false, false)?;
         sim.clear_tool_buffers();
-        sim.clump_forces(false)?;
+        sim.clump_forces(false, true)?;
         sim.wall_reactions();
         Ok(sim)
     }
@@ -611,8 +611,13 @@ impl Simulation {
                 .zip(p.inv_mass_per_kg.par_iter())
                 .zip(p.inv_inertia_per_kg_m2.par_iter())
                 .zip(reference.par_iter())
+                .zip(p.clump.par_iter())
                 .with_min_len(1024)
-                .map(|(((((((x, v), w), f), t), im), ii), x0)| {
+                .map(|((((((((x, v), w), f), t), im), ii), x0), &c)| {
+                    // a clump member is placed from its body by the clump stage
+                    if c != NO_CLUMP {
+                        return 0.0;
+                    }
                     first_half(x, v, w, *f, *t, *im, *ii, *x0, dt)
                 })
                 .reduce(|| 0.0, f64::max)
@@ -661,7 +666,9 @@ impl Simulation {
         self.clear_tool_buffers();
         self.timers.add(Stage::GatherIntegrate, t0);
         let t0 = Instant::now();
-        self.clump_forces(true)?;
+        // (the members' velocities only when a caller may look at them: with
+        // a step to follow, its first half places the members anyway)
+        self.clump_forces(true, !drift_next)?;
         self.timers.add(Stage::Clumps, t0);
 
         let t0 = Instant::now();
@@ -1378,6 +1385,7 @@ impl Simulation {
 mod tests {
     use super::*;
     use crate::material::{Interaction, Material, MaterialTable};
+    use glam::DQuat;
 
     /// One frictional, non-cohesive grain material of shear modulus `g_pa`.
     fn grain_table(g_pa: f64) -> MaterialTable {
@@ -1532,5 +1540,106 @@ mod tests {
         assert!(fused.drifted.is_none());
         assert_eq!(fused.state_bytes(), single.state_bytes());
         assert_eq!(fused.kinetic_energy_j(), single.kinetic_energy_j());
+    }
+
+    /// Two- and three-sphere clumps and free spheres falling into a box, spun
+    /// at the start (rotation, contacts between clumps, rebuilds with re-sorts).
+    fn falling_clumps() -> Simulation {
+        let pair = ClumpTemplate::new(&[
+            (DVec3::new(-0.004, 0.0, 0.0), 0.006),
+            (DVec3::new(0.004, 0.0, 0.0), 0.005),
+        ])
+        .unwrap();
+        let triple = ClumpTemplate::new(&[
+            (DVec3::new(-0.005, 0.0, 0.0), 0.005),
+            (DVec3::new(0.0, 0.004, 0.0), 0.005),
+            (DVec3::new(0.005, 0.0, 0.001), 0.004),
+        ])
+        .unwrap();
+        let mut clumps = Vec::new();
+        let mut spheres = Vec::new();
+        for k in 0..72u32 {
+            let (a, b, c) = (k % 3, (k / 3) % 3, k / 9);
+            let x = DVec3::new(
+                0.02 + 0.026 * a as f64 + 1e-3 * (k % 5) as f64,
+                0.02 + 0.026 * b as f64,
+                0.02 + 0.026 * c as f64,
+            );
+            if k % 6 == 5 {
+                spheres.push(SphereSpec::at(x, 0.007, 0));
+                continue;
+            }
+            let q = DQuat::from_euler(glam::EulerRot::XYZ, 0.3 * k as f64, 0.7, -0.2 * k as f64);
+            clumps.push(ClumpSpec {
+                angular_velocity_rad_per_s: DVec3::new(3.0, -2.0, 1.0 + (k % 4) as f64),
+                ..ClumpSpec::at((k % 2) as usize, x, q, 0)
+            });
+        }
+        let walls = crate::wall::box_walls(DVec3::ZERO, DVec3::new(0.1, 0.1, 0.5), 0, true);
+        let config = SimConfig {
+            sort_every_rebuilds: 2,
+            ..SimConfig::default()
+        };
+        Simulation::from_scene(
+            config,
+            grain_table(1e6),
+            Scene {
+                spheres,
+                clump_templates: vec![pair, triple],
+                clumps,
+                walls,
+                ..Scene::default()
+            },
+        )
+        .unwrap()
+    }
+
+    /// `run` leaves the members' velocities to the next step's first half
+    /// (and the spheres' first half leaves members alone): the same bits as
+    /// single steps, members included.
+    #[test]
+    fn fused_run_gives_the_bits_of_single_steps_with_clumps() {
+        let mut fused = falling_clumps();
+        let mut single = falling_clumps();
+        fused.run(1500).unwrap();
+        for _ in 0..1500 {
+            single.step_once().unwrap();
+        }
+        assert!(
+            fused.rebuilds > 3,
+            "the case must rebuild ({} rebuilds)",
+            fused.rebuilds
+        );
+        let touching = fused.pair_contacts_touching();
+        assert!(touching > 50, "{touching} pair contacts");
+        assert_eq!(fused.state_bytes(), single.state_bytes());
+        assert_eq!(
+            fused.particles.velocity_m_per_s,
+            single.particles.velocity_m_per_s
+        );
+        assert_eq!(
+            fused.particles.angular_velocity_rad_per_s,
+            single.particles.angular_velocity_rad_per_s
+        );
+        // after a run, every member moves with its body: v = v_c + ω × r
+        let (p, c) = (&fused.particles, &fused.clumps);
+        let mut members = 0;
+        for k in 0..p.len() {
+            let b = p.clump[k];
+            if b == NO_CLUMP {
+                continue;
+            }
+            let b = b as usize;
+            let omega = c.angular_velocity_rad_per_s[b];
+            let rigid = c.velocity_m_per_s[b] + omega.cross(p.position_m[k] - c.position_m[b]);
+            let v = p.velocity_m_per_s[k];
+            assert!(
+                (v - rigid).length() <= 1e-9 * (1e-3 + rigid.length()),
+                "member {k}: v {v}, body {rigid}"
+            );
+            assert_eq!(p.angular_velocity_rad_per_s[k], omega, "member {k}");
+            members += 1;
+        }
+        assert!(members > 100, "{members} members");
     }
 }

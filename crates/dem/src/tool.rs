@@ -404,6 +404,24 @@ impl Tool {
         out
     }
 
+    /// Time until the schedule runs out from the current pose and progress, s
+    /// (0 when finished; every segment ends, as the set-up checked).
+    pub fn time_left_s(&self) -> f64 {
+        let mut pose = self.pose;
+        let mut left = 0.0;
+        for k in self.progress.segment..self.segments.len() {
+            let elapsed = if k == self.progress.segment {
+                self.progress.elapsed_s
+            } else {
+                0.0
+            };
+            let t = self.remaining_s(k, elapsed, &pose).unwrap_or(0.0);
+            left += t;
+            pose = self.moved(&pose, &self.segments[k], t);
+        }
+        left
+    }
+
     /// Pose after moving with segment `s` for `t` seconds from `pose`.
     fn moved(&self, pose: &Pose, s: &MotionSegment, t: f64) -> Pose {
         let reference = pose.to_world(self.reference_point_local_m) + s.linear_velocity_m_per_s * t;
@@ -791,12 +809,26 @@ mod tests {
         .unwrap();
         let dt = 1e-3;
         // 0.15 m down at 0.15 m/s = 1 s, then 0.4 m at 0.83 m/s = 0.4819 s
+        let total = 1.0 + 0.4 / 0.83;
+        assert!(
+            (t.time_left_s() - total).abs() < 1e-12,
+            "{}",
+            t.time_left_s()
+        );
         let mut steps = 0;
         while !t.finished() {
             t.advance(dt);
             steps += 1;
             assert!(steps < 10_000);
+            // the time left falls with the clock, in either segment
+            let left = t.time_left_s();
+            let expected = (total - steps as f64 * dt).max(0.0);
+            assert!(
+                (left - expected).abs() < 1e-9,
+                "step {steps}: {left} s left"
+            );
         }
+        assert_eq!(t.time_left_s(), 0.0);
         let r = t.reference_point_m();
         assert!((r - DVec3::new(0.5, 0.2, 0.15)).length() < 1e-12, "{r}");
         assert_eq!(steps, (1.0f64 / dt + 0.4 / 0.83 / dt).ceil() as usize);
