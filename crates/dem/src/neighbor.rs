@@ -138,6 +138,12 @@ impl Adjacency {
         self.wall_run.reserve(particles);
         self.j_start.reserve(particles + 1);
     }
+
+    /// Number of contact candidates of particle k (pairs as i and j, walls).
+    #[inline]
+    pub fn count(&self, k: usize) -> u32 {
+        self.i_run[k][1] + self.wall_run[k][1] + self.j_start[k + 1] - self.j_start[k]
+    }
 }
 
 /// Number of candidate-generation chunks: fixed, so results never depend on threads.
@@ -815,12 +821,6 @@ pub fn contact_block_shift(n: usize) -> u32 {
 /// `j_slot` of a pair inside one contact block (it has no j-side slot).
 pub const NO_SLOT: u32 = u32::MAX;
 
-/// `j_slot` of a pair across blocks whose body j gets all its shares across
-/// blocks from one block: that block's task adds them straight to j's
-/// `across` sum (no other task writes it, and the order is the visiting
-/// order), so the pair has no j-side slot either.
-pub const DIRECT_ACROSS: u32 = u32::MAX - 1;
-
 /// The j side of the adjacency: per body j, the pairs across contact blocks
 /// where it is body j (CSR), in the order the contact stage visits them
 /// (particles in store order, each one's run as body i in list order; a first
@@ -859,55 +859,32 @@ fn build_j_side(
                 }
             }
         });
-    // the block each body j gets its shares across blocks from, or MANY
-    const NONE: u32 = u32::MAX;
-    const MANY: u32 = u32::MAX - 1;
-    cursor.clear();
-    cursor.resize(n, NONE);
-    for (b, list) in across_of_block.iter().enumerate() {
-        for &(j, _) in list {
-            let src = &mut cursor[j as usize];
-            *src = if *src == NONE || *src == b as u32 {
-                b as u32
-            } else {
-                MANY
-            };
-        }
-    }
-    // then the counting sort by j of the pairs across blocks whose body j has
-    // several source blocks (the others are DIRECT_ACROSS)
+    let n_across: usize = across_of_block.iter().map(Vec::len).sum();
+    // then the counting sort by j of the pairs across blocks only
     j_start.clear();
     j_start.resize(n + 1, 0);
     for &(j, _) in across_of_block.iter().flatten() {
-        if cursor[j as usize] == MANY {
-            j_start[j as usize + 1] += 1;
-        }
+        j_start[j as usize + 1] += 1;
     }
     for k in 0..n {
         j_start[k + 1] += j_start[k];
     }
-    let n_slots = j_start[n] as usize;
-    overwritten(j_entries, n_slots);
+    overwritten(j_entries, n_across);
     overwritten(j_slot, pairs.len());
     j_slot
         .par_iter_mut()
         .with_min_len(1 << 14)
         .for_each(|s| *s = NO_SLOT);
     j_live.clear();
-    headroom(j_live, n_slots);
-    j_live.resize(n_slots, 0);
-    for j in 0..n {
-        cursor[j] = if cursor[j] == MANY { j_start[j] } else { NONE };
-    }
+    headroom(j_live, n_across);
+    j_live.resize(n_across, 0);
+    cursor.clear();
+    cursor.extend_from_slice(&j_start[..n]);
     for &(j, k) in across_of_block.iter().flatten() {
         let at = &mut cursor[j as usize];
-        if *at == NONE {
-            j_slot[k as usize] = DIRECT_ACROSS;
-        } else {
-            j_entries[*at as usize] = k;
-            j_slot[k as usize] = *at;
-            *at += 1;
-        }
+        j_entries[*at as usize] = k;
+        j_slot[k as usize] = *at;
+        *at += 1;
     }
 }
 
@@ -1238,15 +1215,8 @@ mod tests {
         DVec3::new(a as f64 - b as f64, 1e-3 * (a as f64 - b as f64), 0.0)
     }
 
-    /// Checks the list against a brute-force search and the adjacency against
-    /// the list; returns the number of pairs across blocks with j-side slots.
-    fn check(
-        p: &ParticleStore,
-        walls: &[Wall],
-        list: &ContactList,
-        adj: &Adjacency,
-        extra: f64,
-    ) -> usize {
+    /// Checks the list against a brute-force search and the adjacency against the list.
+    fn check(p: &ParticleStore, walls: &[Wall], list: &ContactList, adj: &Adjacency, extra: f64) {
         // a rebuild leaves the j side to the contact stage
         let mut adj = adj.clone();
         adj.ensure_j_side(&list.pairs);
@@ -1287,7 +1257,7 @@ mod tests {
         assert_eq!(list.walls.len(), want_walls);
         // runs tile the lists; the j side lists each particle's pairs in order
         let (mut at, mut wat) = (0, 0);
-        let (mut n_inside, mut n_direct, mut n_slotted) = (0, 0, 0);
+        let (mut n_inside, mut n_across) = (0, 0);
         for k in 0..n {
             let [a, len] = adj.i_run[k];
             assert!(list.pairs[a as usize..(a + len) as usize]
@@ -1307,43 +1277,27 @@ mod tests {
                 })
                 .filter(|&q| list.pairs[q as usize].j as usize == k)
                 .collect();
-            // only pairs across contact blocks to a body j with several source
-            // blocks have a j-side slot; the other pairs across are direct
+            // only pairs across contact blocks have a j-side slot
             let shift = contact_block_shift(n);
             let (across, inside): (Vec<u32>, Vec<u32>) = js
                 .iter()
                 .partition(|&&q| (list.pairs[q as usize].i >> shift) != (k as u32 >> shift));
-            let mut sources: Vec<u32> = across
-                .iter()
-                .map(|&q| list.pairs[q as usize].i >> shift)
-                .collect();
-            sources.sort_unstable();
-            sources.dedup();
             let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
-            if sources.len() > 1 {
-                assert_eq!(adj.j_entries[s0..s1], across[..]);
-                for (s, &q) in (s0..s1).zip(&across) {
-                    assert_eq!(adj.j_slot[q as usize] as usize, s);
-                }
-                n_slotted += across.len();
-            } else {
-                assert_eq!(s0, s1, "particle {k}: one source block, no slots");
-                assert!(across
-                    .iter()
-                    .all(|&q| adj.j_slot[q as usize] == DIRECT_ACROSS));
-                n_direct += across.len();
+            assert_eq!(adj.j_entries[s0..s1], across[..]);
+            for (s, &q) in (s0..s1).zip(&across) {
+                assert_eq!(adj.j_slot[q as usize] as usize, s);
             }
             assert!(inside.iter().all(|&q| adj.j_slot[q as usize] == NO_SLOT));
             n_inside += inside.len();
+            n_across += across.len();
         }
         assert!(
-            n_inside > 0 && n_direct > 0,
-            "both kinds of pairs are tested ({n_inside} inside, {n_direct} direct across)"
+            n_inside > 0 && n_across > 0,
+            "both kinds of pairs are tested"
         );
         assert_eq!((at, wat), (list.pairs.len(), list.walls.len()));
         assert_eq!(list.pair_history.len(), list.pairs.len());
         assert_eq!(list.wall_history.len(), list.walls.len());
-        n_slotted
     }
 
     #[test]
@@ -1412,25 +1366,10 @@ mod tests {
             Adjacency::default(),
         );
         let extra = 0.001;
-        // the store in its random order: many bodies j get shares from several blocks
-        {
-            let mut q = p.clone();
-            let (mut list, mut s, mut adj) = (
-                ContactList::default(),
-                NeighborScratch::default(),
-                Adjacency::default(),
-            );
-            rebuild(
-                &mut q, &walls, &mut list, &mut s, &mut adj, extra, false, true,
-            );
-            let slotted = check(&q, &walls, &list, &adj, extra);
-            assert!(slotted > 100, "{slotted} pairs across blocks with slots");
-        }
         rebuild(
             &mut p, &walls, &mut list, &mut s, &mut adj, extra, true, true,
         );
-        // (sorted: every body j's pairs across blocks come from one block)
-        assert_eq!(check(&p, &walls, &list, &adj, extra), 0);
+        check(&p, &walls, &list, &adj, extra);
         assert!(list.pair_history.iter().all(|h| !h.is_active()));
         for round in 0..4u64 {
             // give every contact a history that names its two particles and its

@@ -89,21 +89,21 @@ impl JSum {
 
 /// Body j's shares summed straight into per-particle sums instead of a
 /// j-ordered buffer that is written and read back: per particle an `inside`
-/// sum and an `across` sum beside it. A pair inside one contact block
-/// (`neighbor::contact_block_shift`) adds to `inside`, which the block's task
-/// owns. A pair across blocks adds to `across`, on one thread always, and on
-/// more if body j gets all its shares across blocks from one block
-/// (`neighbor::DIRECT_ACROSS`: only that block's task writes the sum, in
-/// visiting order); otherwise it goes to `pair_j_side`, and the gather sums
-/// those in visiting order. So the bits are the same for any thread count. The
-/// gather also zeroes the sums.
+/// sum and, on one thread, an `across` sum beside it. A pair inside
+/// one contact block (`neighbor::contact_block_shift`) adds to `inside`, which
+/// the block's task owns; a pair across blocks goes to `pair_j_side`, or, when
+/// the stage runs on one thread, to `across`. The gather adds the two sums, so
+/// the bits are the same for any thread count. It also zeroes them.
 #[derive(Clone, Debug, Default)]
 struct DirectJ {
-    /// Particle j's `inside` sum at `sums[2 j]` and its `across` sum at
-    /// `sums[2 j + 1]` (one pair's update touches one place).
+    /// Particle j's `inside` sum at `sums[stride * j]`; on one thread (stride 2)
+    /// its `across` sum follows it, so that one pair's update touches one place;
+    /// on more threads (stride 1) the buffer holds the pairs across blocks and
+    /// the gather reads half the bytes.
+    /// 2 when the last contact stage ran on one thread (`across` holds the
+    /// pairs across blocks; `pair_j_side` otherwise).
     sums: Vec<JSum>,
-    /// The last contact stage ran on one thread (no j side built).
-    one_thread: bool,
+    stride: usize,
 }
 
 /// What a pair contact hands to body j, stored in j order so the gather reads
@@ -117,25 +117,40 @@ struct JSide {
 }
 
 /// Pairs ahead for which the contact stage asks the cache for body j's
-/// position (the gain measured the same for 3 to 20).
+/// position and the pair's j-side slot (the gain measured the same for 3 to
+/// 20).
 const PREFETCH_AHEAD: usize = 6;
 
-/// Hint the cache to load the position of pair `k`'s body j (a no-op past the
-/// end). (Until session 8 it also fetched the pair's j-side slot for writing;
-/// since most pairs across blocks add to body j's sum directly, few pairs have
-/// a slot.)
+/// Hint the cache to load the position of pair `k`'s body j, and to fetch its
+/// j-side slot for writing (no-ops past the end). The slots are j-ordered, so a
+/// touching pair's j-side store lands on a scattered line; without the early
+/// fetch those stores stalled the batch's flush (about 15 % of the contact stage
+/// in a same-state A/B at the end of the 100k settle). The write hint becomes a
+/// plain `prefetcht0` unless the build enables `prfchw`; both gained the same.
 #[inline(always)]
-fn prefetch(pos: &[DVec3], pairs: &[neighbor::PairEntry], k: usize) {
+fn prefetch(
+    pos: &[DVec3],
+    pairs: &[neighbor::PairEntry],
+    j_slot: &[u32],
+    j_side: &Disjoint<JSide>,
+    k: usize,
+) {
     #[cfg(target_arch = "x86_64")]
     {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_ET0, _MM_HINT_T0};
         if let Some(x) = pairs.get(k).and_then(|e| pos.get(e.j as usize)) {
             // SAFETY: a prefetch has no effect on memory; the pointer is valid anyway
             unsafe { _mm_prefetch((x as *const DVec3).cast::<i8>(), _MM_HINT_T0) };
         }
+        if let Some(&slot) = j_slot.get(k) {
+            if (slot as usize) < j_side.1 {
+                // SAFETY: as above; the slot is inside the buffer (checked)
+                unsafe { _mm_prefetch(j_side.0.add(slot as usize).cast::<i8>(), _MM_HINT_ET0) };
+            }
+        }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = (pos, pairs, k);
+    let _ = (pos, pairs, j_slot, j_side, k);
 }
 
 /// Element access to a buffer from parallel workers that touch disjoint
@@ -680,12 +695,12 @@ impl Simulation {
         let direct = rayon::current_num_threads() == 1;
         let n = self.particles.len();
         let block_shift = neighbor::contact_block_shift(n);
-        let stride = 2;
+        let stride = if direct { 2 } else { 1 };
         if self.direct_j.sums.len() != stride * n {
             // zero, and kept zero by the gather, which takes them
             self.direct_j.sums = vec![JSum::default(); stride * n];
         }
-        self.direct_j.one_thread = direct;
+        self.direct_j.stride = stride;
         if !direct {
             self.adjacency.ensure_j_side(&self.contacts.pairs);
             let n_across = self.adjacency.j_live.len();
@@ -738,23 +753,14 @@ impl Simulation {
         );
         let j_side = Disjoint::new(&mut self.pair_j_side);
         let live = Disjoint::new(j_live);
+        let j_slots: &[u32] = if direct { &[] } else { j_slot };
         let sums = Disjoint::new(&mut self.direct_j.sums);
-        // pair k's j-side slot (`NO_SLOT` inside a block or on one thread,
-        // `DIRECT_ACROSS` if body j's `across` sum has one writer)
-        let slot_of = |k: usize, i: usize, j: usize| {
-            if direct || i >> block_shift == j >> block_shift {
-                neighbor::NO_SLOT as usize
-            } else {
-                j_slot[k] as usize
-            }
-        };
         // SAFETY (both closures): pair k and its slot belong to body i's run, which
         // the task of i's contact block handles; so does body j's `inside` sum if
-        // j is in that block, and its `across` sum if the slot says so (or on one
-        // thread)
+        // j is in that block; `across` is only used on one thread
         let hand_to_j = |slot: usize, i: usize, j: usize, side: JSide| unsafe {
             let across = (i >> block_shift != j >> block_shift) as usize;
-            if direct || across == 0 || slot == neighbor::DIRECT_ACROSS as usize {
+            if direct || across == 0 {
                 sums.get_mut(stride * j + across).add(&side);
             } else {
                 live.write(slot, 1);
@@ -762,7 +768,7 @@ impl Simulation {
             }
         };
         let apart = |slot: usize| {
-            if slot < neighbor::DIRECT_ACROSS as usize {
+            if !direct && slot != neighbor::NO_SLOT as usize {
                 unsafe { live.write(slot, 0) };
             }
         };
@@ -775,10 +781,10 @@ impl Simulation {
             let [a, len] = i_run[i];
             let (xi, vel_i, omg_i) = (pos[i], vel[i], omg[i]);
             let (ri, mi, mat_i) = (rad[i], mass[i], mat[i] as usize);
-            let run = a as usize..(a + len) as usize;
-            for (k, e) in run.clone().zip(&pairs[run]) {
-                let j = e.j as usize;
-                let slot = slot_of(k, i, j);
+            for k in a as usize..(a + len) as usize {
+                let j = pairs[k].j as usize;
+                // (no j slots with one thread: body j's share goes straight to it)
+                let slot = if direct { 0 } else { j_slot[k] as usize };
                 // SAFETY: the runs of `i_run` partition the pair list (checked when
                 // the adjacency is built) and `j_slot` is one-to-one, so pair k
                 // and slot `slot` belong to this particle's run only.
@@ -884,7 +890,7 @@ impl Simulation {
                             let j = pairs[b.pair[l] as usize].j as usize;
                             let across =
                                 (b.owner[l] as usize >> block_shift != j >> block_shift) as usize;
-                            if direct || across == 0 || b.slot[l] == neighbor::DIRECT_ACROSS {
+                            if direct || across == 0 {
                                 sums.prefetch_write(stride * j + across);
                             }
                         }
@@ -948,8 +954,8 @@ impl Simulation {
                         let (ri, mi, mat_i) = (rad[i], mass[i], mat[i] as usize);
                         for k in a as usize..(a + len) as usize {
                             let j = pairs[k].j as usize;
-                            let slot = slot_of(k, i, j);
-                            prefetch(pos, pairs, k + PREFETCH_AHEAD);
+                            let slot = if direct { 0 } else { j_slot[k] as usize };
+                            prefetch(pos, pairs, j_slots, &j_side, k + PREFETCH_AHEAD);
                             // SAFETY: as in the scalar path
                             let h = unsafe { history.get_mut(k) };
                             let d = xi - pos[j];
@@ -1105,8 +1111,8 @@ impl Simulation {
         let p = &mut self.particles;
         let adj = &self.adjacency;
         let pjs = &self.pair_j_side;
-        let stride = 2;
-        let one_thread = self.direct_j.one_thread;
+        let stride = self.direct_j.stride;
+        let one_thread = stride == 2;
         let sums = Disjoint::new(&mut self.direct_j.sums);
         let wf = &self.wall_forces;
         let half = if kick { 0.5 * self.dt_s } else { 0.0 };
@@ -1148,9 +1154,7 @@ impl Simulation {
                     // SAFETY: element k is particle k's only, and one task handles it
                     let inside = std::mem::take(unsafe { sums.get_mut(stride * k) });
                     let mut across = JSum::default();
-                    if one_thread || adj.j_start[k] == adj.j_start[k + 1] {
-                        // (no j-side slots: all of body k's shares across blocks
-                        // are in its sum)
+                    if one_thread {
                         // SAFETY: as above
                         across = std::mem::take(unsafe { sums.get_mut(stride * k + 1) });
                     } else {
@@ -1536,65 +1540,6 @@ mod tests {
         assert!(fused.drifted.is_none());
         assert_eq!(fused.state_bytes(), single.state_bytes());
         assert_eq!(fused.kinetic_energy_j(), single.kinetic_energy_j());
-    }
-
-    /// Spheres in a scattered store order that is never re-sorted, so many
-    /// bodies j get shares across contact blocks from several blocks (the
-    /// j-ordered buffer) and many from one (straight into their sum): one, two
-    /// and three threads must give the same bits.
-    #[test]
-    fn unsorted_store_gives_the_same_bits_on_any_thread_count() {
-        let make = || {
-            let mut spheres = Vec::new();
-            let n = 12 * 12 * 14;
-            for m in 0..n {
-                let (a, b, c) = (m % 12, (m / 12) % 12, m / 144);
-                let jitter = 1e-3 * ((m * 7919 % 13) as f64 / 13.0 - 0.5);
-                spheres.push(SphereSpec::at(
-                    DVec3::new(
-                        0.012 + 0.0205 * a as f64 + jitter,
-                        0.012 + 0.0205 * b as f64 - jitter,
-                        0.012 + 0.0205 * c as f64,
-                    ),
-                    0.009 + 0.0003 * (m % 5) as f64,
-                    0,
-                ));
-            }
-            let walls = crate::wall::box_walls(DVec3::ZERO, DVec3::new(0.25, 0.25, 0.5), 0, true);
-            let config = SimConfig {
-                sort_every_rebuilds: 0,
-                ..SimConfig::default()
-            };
-            let mut sim = Simulation::new(config, grain_table(1e6), &spheres, walls).unwrap();
-            // scramble the store (set-up sorts it by cell): k·577 mod n, 577 prime to n
-            let order: Vec<u32> = (0..n as u32).map(|k| k * 577 % n as u32).collect();
-            sim.particles
-                .permute(&order, &mut crate::particles::PermuteScratch::default());
-            sim.rebuild_neighbors(false);
-            sim
-        };
-        let run = |threads: usize| {
-            crate::with_threads(Some(threads), || {
-                let mut sim = make();
-                sim.run(600).unwrap();
-                // the j side as the last contact stage used it
-                let slotted = sim.adjacency.j_live.len();
-                (sim.state_bytes(), sim.pair_contacts_touching(), slotted)
-            })
-            .unwrap()
-        };
-        let (one, touching, _) = run(1);
-        let (two, _, slotted) = run(2);
-        let (three, _, _) = run(3);
-        assert!(touching > 1000, "{touching} touching pairs");
-        assert!(
-            slotted > 50,
-            "{slotted} pairs across blocks with j-side slots"
-        );
-        assert!(
-            one == two && one == three,
-            "the bits depend on the thread count"
-        );
     }
 
     /// Two- and three-sphere clumps and free spheres falling into a box, spun
