@@ -1542,6 +1542,65 @@ mod tests {
         assert_eq!(fused.kinetic_energy_j(), single.kinetic_energy_j());
     }
 
+    /// Spheres in a scattered store order that is never re-sorted, so many
+    /// pairs cross contact blocks (the j-ordered buffer, and on one thread the
+    /// `across` sums) from every block: one, two and three threads must give
+    /// the same bits.
+    #[test]
+    fn unsorted_store_gives_the_same_bits_on_any_thread_count() {
+        let make = || {
+            let mut spheres = Vec::new();
+            let n = 12 * 12 * 14;
+            for m in 0..n {
+                let (a, b, c) = (m % 12, (m / 12) % 12, m / 144);
+                let jitter = 1e-3 * ((m * 7919 % 13) as f64 / 13.0 - 0.5);
+                spheres.push(SphereSpec::at(
+                    DVec3::new(
+                        0.012 + 0.0205 * a as f64 + jitter,
+                        0.012 + 0.0205 * b as f64 - jitter,
+                        0.012 + 0.0205 * c as f64,
+                    ),
+                    0.009 + 0.0003 * (m % 5) as f64,
+                    0,
+                ));
+            }
+            let walls = crate::wall::box_walls(DVec3::ZERO, DVec3::new(0.25, 0.25, 0.5), 0, true);
+            let config = SimConfig {
+                sort_every_rebuilds: 0,
+                ..SimConfig::default()
+            };
+            let mut sim = Simulation::new(config, grain_table(1e6), &spheres, walls).unwrap();
+            // scramble the store (set-up sorts it by cell): k·577 mod n, 577 prime to n
+            let order: Vec<u32> = (0..n as u32).map(|k| k * 577 % n as u32).collect();
+            sim.particles
+                .permute(&order, &mut crate::particles::PermuteScratch::default());
+            sim.rebuild_neighbors(false);
+            sim
+        };
+        let run = |threads: usize| {
+            crate::with_threads(Some(threads), || {
+                let mut sim = make();
+                sim.run(600).unwrap();
+                // the j side as the last contact stage used it
+                let slotted = sim.adjacency.j_live.len();
+                (sim.state_bytes(), sim.pair_contacts_touching(), slotted)
+            })
+            .unwrap()
+        };
+        let (one, touching, _) = run(1);
+        let (two, _, slotted) = run(2);
+        let (three, _, _) = run(3);
+        assert!(touching > 1000, "{touching} touching pairs");
+        assert!(
+            slotted > 50,
+            "{slotted} pairs across blocks with j-side slots"
+        );
+        assert!(
+            one == two && one == three,
+            "the bits depend on the thread count"
+        );
+    }
+
     /// Two- and three-sphere clumps and free spheres falling into a box, spun
     /// at the start (rotation, contacts between clumps, rebuilds with re-sorts).
     fn falling_clumps() -> Simulation {
