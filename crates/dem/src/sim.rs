@@ -1522,12 +1522,16 @@ mod tests {
         assert_eq!(bits(&a), bits(&b));
     }
 
-    #[test]
-    fn fused_run_gives_the_bits_of_single_steps() {
-        let mut fused = falling_column();
-        let mut single = falling_column();
-        fused.run(1000).unwrap();
-        for _ in 0..1000 {
+    /// `make()` run for `steps` by `run` and by single steps; both must have
+    /// rebuilt and touched (at least `touching` pairs at the end).
+    fn run_and_single_steps(
+        make: impl Fn() -> Simulation,
+        steps: u64,
+        touching: usize,
+    ) -> (Simulation, Simulation) {
+        let (mut fused, mut single) = (make(), make());
+        fused.run(steps).unwrap();
+        for _ in 0..steps {
             single.step_once().unwrap();
         }
         assert!(
@@ -1535,8 +1539,14 @@ mod tests {
             "the case must rebuild ({} rebuilds)",
             fused.rebuilds
         );
-        let touching = fused.pair_contacts_touching();
-        assert!(touching > 100, "{touching} pair contacts");
+        let n = fused.pair_contacts_touching();
+        assert!(n > touching, "{n} pair contacts");
+        (fused, single)
+    }
+
+    #[test]
+    fn fused_run_gives_the_bits_of_single_steps() {
+        let (fused, single) = run_and_single_steps(falling_column, 1000, 100);
         assert!(fused.drifted.is_none());
         assert_eq!(fused.state_bytes(), single.state_bytes());
         assert_eq!(fused.kinetic_energy_j(), single.kinetic_energy_j());
@@ -1658,19 +1668,7 @@ mod tests {
     /// single steps, members included.
     #[test]
     fn fused_run_gives_the_bits_of_single_steps_with_clumps() {
-        let mut fused = falling_clumps();
-        let mut single = falling_clumps();
-        fused.run(1500).unwrap();
-        for _ in 0..1500 {
-            single.step_once().unwrap();
-        }
-        assert!(
-            fused.rebuilds > 3,
-            "the case must rebuild ({} rebuilds)",
-            fused.rebuilds
-        );
-        let touching = fused.pair_contacts_touching();
-        assert!(touching > 50, "{touching} pair contacts");
+        let (fused, single) = run_and_single_steps(falling_clumps, 1500, 50);
         assert_eq!(fused.state_bytes(), single.state_bytes());
         assert_eq!(
             fused.particles.velocity_m_per_s,

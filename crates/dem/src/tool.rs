@@ -387,39 +387,32 @@ impl Tool {
         Ok(())
     }
 
-    /// The end pose of every segment (and the start pose), for domain checks.
-    pub fn waypoints(&self) -> Vec<Pose> {
-        let mut pose = self.pose;
-        let mut out = vec![pose];
-        for k in self.progress.segment..self.segments.len() {
+    /// The rest of the schedule from the current pose and progress: per
+    /// segment left, its remaining time (s) and the pose at its end.
+    fn rest_of_schedule(&self) -> impl Iterator<Item = (f64, Pose)> + '_ {
+        (self.progress.segment..self.segments.len()).scan(self.pose, |pose, k| {
             let elapsed = if k == self.progress.segment {
                 self.progress.elapsed_s
             } else {
                 0.0
             };
-            let t = self.remaining_s(k, elapsed, &pose).unwrap_or(0.0);
-            pose = self.moved(&pose, &self.segments[k], t);
-            out.push(pose);
-        }
-        out
+            let t = self.remaining_s(k, elapsed, pose).unwrap_or(0.0);
+            *pose = self.moved(pose, &self.segments[k], t);
+            Some((t, *pose))
+        })
+    }
+
+    /// The end pose of every segment (and the start pose), for domain checks.
+    pub fn waypoints(&self) -> Vec<Pose> {
+        std::iter::once(self.pose)
+            .chain(self.rest_of_schedule().map(|(_, pose)| pose))
+            .collect()
     }
 
     /// Time until the schedule runs out from the current pose and progress, s
     /// (0 when finished; every segment ends, as the set-up checked).
     pub fn time_left_s(&self) -> f64 {
-        let mut pose = self.pose;
-        let mut left = 0.0;
-        for k in self.progress.segment..self.segments.len() {
-            let elapsed = if k == self.progress.segment {
-                self.progress.elapsed_s
-            } else {
-                0.0
-            };
-            let t = self.remaining_s(k, elapsed, &pose).unwrap_or(0.0);
-            left += t;
-            pose = self.moved(&pose, &self.segments[k], t);
-        }
-        left
+        self.rest_of_schedule().map(|(t, _)| t).sum()
     }
 
     /// Pose after moving with segment `s` for `t` seconds from `pose`.
