@@ -65,7 +65,7 @@ fn bench(c: &mut Criterion) {
     let pairs = inputs();
     let mut full = PairBatch::default();
     for (l, x) in pairs.iter().enumerate() {
-        full.push(x, &p, l as u32, 0, 0);
+        full.push(x, &p, l as u32, 0);
     }
     let mut g = c.benchmark_group("contact_kernel");
     g.throughput(Throughput::Elements(LANES as u64));

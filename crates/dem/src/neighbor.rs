@@ -58,9 +58,10 @@ pub struct ContactList {
 
 /// Where each particle's contacts sit, for the fixed-order gather. The pair
 /// list is grouped by body i (candidates are pushed particle by particle) and the
-/// wall list by particle, so those are runs `[start, len]`; the pairs where a
-/// particle is body j are a CSR list of pair indices, in the contact stage's
-/// visiting order (particles in store order, runs in list order).
+/// wall list by particle, so those are runs `[start, len]`; the buffered pairs
+/// ([`j_share_route`]) where a particle is body j are a CSR list of pair
+/// indices, in the contact stage's visiting order (particles in store order,
+/// runs in list order).
 #[derive(Clone, Debug, Default)]
 pub struct Adjacency {
     pub i_run: Vec<[u32; 2]>,
@@ -73,13 +74,12 @@ pub struct Adjacency {
     /// the pair was apart (its side is then not written, and the gather skips it).
     pub j_live: Vec<u8>,
     cursor: Vec<u32>,
-    /// Per contact block, its pairs across blocks as (j, pair index) in
-    /// visiting order (the j side's first pass, reused buffers).
+    /// Per contact block, its buffered pairs as (j, pair index) in visiting
+    /// order (the j side's first pass, reused buffers).
     across_of_block: Vec<Vec<(u32, u32)>>,
     /// The j side (`j_start` … `j_live`) describes the current list. A rebuild
-    /// leaves it out; a contact stage on more than one thread builds it
-    /// ([`Adjacency::ensure_j_side`]), one on one thread hands body j its share
-    /// directly and needs none.
+    /// leaves it out; the next contact stage builds it
+    /// ([`Adjacency::ensure_j_side`]).
     pub j_built: bool,
 }
 
@@ -137,12 +137,6 @@ impl Adjacency {
         self.i_run.reserve(particles);
         self.wall_run.reserve(particles);
         self.j_start.reserve(particles + 1);
-    }
-
-    /// Number of contact candidates of particle k (pairs as i and j, walls).
-    #[inline]
-    pub fn count(&self, k: usize) -> u32 {
-        self.i_run[k][1] + self.wall_run[k][1] + self.j_start[k + 1] - self.j_start[k]
     }
 }
 
@@ -809,25 +803,42 @@ fn fill(chunks: &[ChunkOut], out: FillOut, old: OldHistory) {
 }
 
 /// log2 of the length of a contact block: the contact stage runs one task per
-/// block of consecutive particles (store order). A pair whose two bodies lie
-/// in the same block hands body j its share directly (that task owns both), so
-/// only pairs across blocks go through the j side. The length depends only on
+/// block of consecutive particles (store order). The length depends only on
 /// the particle count (about an eighth of it, a power of two, at least 256), so
 /// the sums are the same for any thread count.
 pub fn contact_block_shift(n: usize) -> u32 {
     n.div_ceil(8).max(256).next_power_of_two().trailing_zeros()
 }
 
-/// `j_slot` of a pair inside one contact block (it has no j-side slot).
+/// Where pair (i, j) hands body j its share, by the contact blocks of the two
+/// bodies: [`J_INSIDE`] (the same block), [`J_FROM_PREVIOUS`] (j in the block
+/// right after i's) or [`J_BUFFERED`] (any other block). Each of body j's two
+/// sums has one writer, the task of j's block or of the block before it, so
+/// every thread count adds the same shares in the same order. With the store
+/// sorted by cell and the half stencil reaching forward in cell order, nearly
+/// every pair across blocks is of the second kind (15 % of the candidates of
+/// the settled 100k bed, against 0.05 % buffered).
+#[inline(always)]
+pub fn j_share_route(i: usize, j: usize, shift: u32) -> usize {
+    (j >> shift).wrapping_sub(i >> shift).min(J_BUFFERED)
+}
+
+/// [`j_share_route`]: body j's `inside` sum.
+pub const J_INSIDE: usize = 0;
+/// [`j_share_route`]: body j's sum of the shares from the block before its own.
+pub const J_FROM_PREVIOUS: usize = 1;
+/// [`j_share_route`]: the j-ordered buffer (`j_slot`).
+pub const J_BUFFERED: usize = 2;
+
+/// `j_slot` of a pair that is not buffered (it has no j-side slot).
 pub const NO_SLOT: u32 = u32::MAX;
 
-/// The j side of the adjacency: per body j, the pairs across contact blocks
-/// where it is body j (CSR), in the order the contact stage visits them
-/// (particles in store order, each one's run as body i in list order; a first
-/// pass per contact block in parallel, then a counting sort by j of the pairs
-/// across blocks alone). The gather sums body
-/// j's shares in this order, which is also the order in which a one-thread
-/// contact stage adds them directly. Pairs inside a block get [`NO_SLOT`].
+/// The j side of the adjacency: per body j, the buffered pairs
+/// ([`j_share_route`]) where it is body j (CSR), in the order the contact stage
+/// visits them (particles in store order, each one's run as body i in list
+/// order; a first pass per contact block in parallel, then a counting sort by j
+/// of the buffered pairs alone). The gather sums body j's buffered shares in
+/// this order. Other pairs get [`NO_SLOT`].
 #[allow(clippy::too_many_arguments)]
 fn build_j_side(
     i_run: &[[u32; 2]],
@@ -842,8 +853,8 @@ fn build_j_side(
     let n = i_run.len();
     let shift = contact_block_shift(n);
     let block = 1usize << shift;
-    // the blocks in parallel: each lists its pairs across blocks in visiting
-    // order, so the lists concatenated in block order are in visiting order
+    // the blocks in parallel: each lists its buffered pairs in visiting order,
+    // so the lists concatenated in block order are in visiting order
     across_of_block.resize_with(n.div_ceil(block), Vec::new);
     across_of_block
         .par_iter_mut()
@@ -853,14 +864,14 @@ fn build_j_side(
             let (first, last) = (b * block, ((b + 1) * block).min(n));
             for (i, &[a, len]) in (first..last).zip(&i_run[first..last]) {
                 for (k, e) in (a..a + len).zip(&pairs[a as usize..(a + len) as usize]) {
-                    if (i >> shift) != (e.j as usize >> shift) {
+                    if j_share_route(i, e.j as usize, shift) == J_BUFFERED {
                         out.push((e.j, k));
                     }
                 }
             }
         });
     let n_across: usize = across_of_block.iter().map(Vec::len).sum();
-    // then the counting sort by j of the pairs across blocks only
+    // then the counting sort by j of the buffered pairs only
     j_start.clear();
     j_start.resize(n + 1, 0);
     for &(j, _) in across_of_block.iter().flatten() {
@@ -1215,8 +1226,15 @@ mod tests {
         DVec3::new(a as f64 - b as f64, 1e-3 * (a as f64 - b as f64), 0.0)
     }
 
-    /// Checks the list against a brute-force search and the adjacency against the list.
-    fn check(p: &ParticleStore, walls: &[Wall], list: &ContactList, adj: &Adjacency, extra: f64) {
+    /// Checks the list against a brute-force search and the adjacency against the
+    /// list; returns the number of pairs of each [`j_share_route`].
+    fn check(
+        p: &ParticleStore,
+        walls: &[Wall],
+        list: &ContactList,
+        adj: &Adjacency,
+        extra: f64,
+    ) -> [usize; 3] {
         // a rebuild leaves the j side to the contact stage
         let mut adj = adj.clone();
         adj.ensure_j_side(&list.pairs);
@@ -1257,7 +1275,7 @@ mod tests {
         assert_eq!(list.walls.len(), want_walls);
         // runs tile the lists; the j side lists each particle's pairs in order
         let (mut at, mut wat) = (0, 0);
-        let (mut n_inside, mut n_across) = (0, 0);
+        let mut routes = [0; 3];
         for k in 0..n {
             let [a, len] = adj.i_run[k];
             assert!(list.pairs[a as usize..(a + len) as usize]
@@ -1277,27 +1295,25 @@ mod tests {
                 })
                 .filter(|&q| list.pairs[q as usize].j as usize == k)
                 .collect();
-            // only pairs across contact blocks have a j-side slot
+            // only buffered pairs have a j-side slot
             let shift = contact_block_shift(n);
-            let (across, inside): (Vec<u32>, Vec<u32>) = js
-                .iter()
-                .partition(|&&q| (list.pairs[q as usize].i >> shift) != (k as u32 >> shift));
+            let route = |q: u32| j_share_route(list.pairs[q as usize].i as usize, k, shift);
+            for &q in &js {
+                routes[route(q)] += 1;
+            }
+            let (across, inside): (Vec<u32>, Vec<u32>) =
+                js.iter().partition(|&&q| route(q) == J_BUFFERED);
             let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
             assert_eq!(adj.j_entries[s0..s1], across[..]);
             for (s, &q) in (s0..s1).zip(&across) {
                 assert_eq!(adj.j_slot[q as usize] as usize, s);
             }
             assert!(inside.iter().all(|&q| adj.j_slot[q as usize] == NO_SLOT));
-            n_inside += inside.len();
-            n_across += across.len();
         }
-        assert!(
-            n_inside > 0 && n_across > 0,
-            "both kinds of pairs are tested"
-        );
         assert_eq!((at, wat), (list.pairs.len(), list.walls.len()));
         assert_eq!(list.pair_history.len(), list.pairs.len());
         assert_eq!(list.wall_history.len(), list.walls.len());
+        routes
     }
 
     #[test]
@@ -1369,7 +1385,7 @@ mod tests {
         rebuild(
             &mut p, &walls, &mut list, &mut s, &mut adj, extra, true, true,
         );
-        check(&p, &walls, &list, &adj, extra);
+        let mut routes = check(&p, &walls, &list, &adj, extra);
         assert!(list.pair_history.iter().all(|h| !h.is_active()));
         for round in 0..4u64 {
             // give every contact a history that names its two particles and its
@@ -1397,7 +1413,10 @@ mod tests {
             rebuild(
                 &mut p, &walls, &mut list, &mut s, &mut adj, extra, sort, true,
             );
-            check(&p, &walls, &list, &adj, extra);
+            let r = check(&p, &walls, &list, &adj, extra);
+            for (sum, r) in routes.iter_mut().zip(r) {
+                *sum += r;
+            }
             let (mut carried, mut turned) = (0, 0);
             for (k, e) in list.pairs.iter().enumerate() {
                 let (a, b) = (p.id[e.i as usize], p.id[e.j as usize]);
@@ -1419,5 +1438,9 @@ mod tests {
                 }
             }
         }
+        assert!(
+            routes.iter().all(|&r| r > 0),
+            "every route of body j's share is tested: {routes:?}"
+        );
     }
 }

@@ -89,22 +89,23 @@ impl JSum {
 
 /// Body j's shares summed straight into per-particle sums instead of a
 /// j-ordered buffer that is written and read back: per particle an `inside`
-/// sum and, on one thread, an `across` sum beside it. A pair inside
-/// one contact block (`neighbor::contact_block_shift`) adds to `inside`, which
-/// the block's task owns; a pair across blocks goes to `pair_j_side`, or, when
-/// the stage runs on one thread, to `across`. The gather adds the two sums, so
-/// the bits are the same for any thread count. It also zeroes them.
+/// sum and a `from_previous` sum beside it (`neighbor::j_share_route`). A pair
+/// inside one contact block adds to `inside`, which the block's task owns; a
+/// pair whose body j lies in the next block adds to j's `from_previous`, which
+/// only the task of the block before j's writes; any other pair goes to
+/// `pair_j_side`. Every thread count takes the same route for each pair, and
+/// the gather adds the parts in one fixed order, so the bits are the same for
+/// any thread count. The gather also zeroes them.
 #[derive(Clone, Debug, Default)]
 struct DirectJ {
-    /// Particle j's `inside` sum at `sums[stride * j]`; on one thread (stride 2)
-    /// its `across` sum follows it, so that one pair's update touches one place;
-    /// on more threads (stride 1) the buffer holds the pairs across blocks and
-    /// the gather reads half the bytes.
-    /// 2 when the last contact stage ran on one thread (`across` holds the
-    /// pairs across blocks; `pair_j_side` otherwise).
+    /// Particle j's `inside` sum at `sums[2 j]`, its `from_previous` sum at
+    /// `sums[2 j + 1]` (so that one pair's update touches one place).
     sums: Vec<JSum>,
-    stride: usize,
 }
+
+/// One contact block's task: its index and its particles' force, torque and
+/// EDEM rolling-moment outputs.
+type BlockTask<'a> = (usize, ((&'a mut [DVec3], &'a mut [DVec3]), &'a mut [f64]));
 
 /// What a pair contact hands to body j, stored in j order so the gather reads
 /// it sequentially.
@@ -117,40 +118,23 @@ struct JSide {
 }
 
 /// Pairs ahead for which the contact stage asks the cache for body j's
-/// position and the pair's j-side slot (the gain measured the same for 3 to
-/// 20).
+/// position (the gain measured the same for 3 to 20).
 const PREFETCH_AHEAD: usize = 6;
 
-/// Hint the cache to load the position of pair `k`'s body j, and to fetch its
-/// j-side slot for writing (no-ops past the end). The slots are j-ordered, so a
-/// touching pair's j-side store lands on a scattered line; without the early
-/// fetch those stores stalled the batch's flush (about 15 % of the contact stage
-/// in a same-state A/B at the end of the 100k settle). The write hint becomes a
-/// plain `prefetcht0` unless the build enables `prfchw`; both gained the same.
+/// Hint the cache to load the position of pair `k`'s body j (no-op past the
+/// end).
 #[inline(always)]
-fn prefetch(
-    pos: &[DVec3],
-    pairs: &[neighbor::PairEntry],
-    j_slot: &[u32],
-    j_side: &Disjoint<JSide>,
-    k: usize,
-) {
+fn prefetch(pos: &[DVec3], pairs: &[neighbor::PairEntry], k: usize) {
     #[cfg(target_arch = "x86_64")]
     {
-        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_ET0, _MM_HINT_T0};
+        use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
         if let Some(x) = pairs.get(k).and_then(|e| pos.get(e.j as usize)) {
             // SAFETY: a prefetch has no effect on memory; the pointer is valid anyway
             unsafe { _mm_prefetch((x as *const DVec3).cast::<i8>(), _MM_HINT_T0) };
         }
-        if let Some(&slot) = j_slot.get(k) {
-            if (slot as usize) < j_side.1 {
-                // SAFETY: as above; the slot is inside the buffer (checked)
-                unsafe { _mm_prefetch(j_side.0.add(slot as usize).cast::<i8>(), _MM_HINT_ET0) };
-            }
-        }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = (pos, pairs, j_slot, j_side, k);
+    let _ = (pos, pairs, k);
 }
 
 /// Element access to a buffer from parallel workers that touch disjoint
@@ -280,6 +264,11 @@ pub struct Simulation {
     /// the next step's first half for the particles (`run` fuses the two passes
     /// over the particle arrays; never set between public calls).
     drifted: Option<f64>,
+    /// Tests only: the contact stage visits its blocks last to first, which any
+    /// schedule of the blocks on threads must be free to do without changing a
+    /// bit (each of body j's sums has one writer block).
+    #[cfg(test)]
+    reverse_blocks: bool,
 }
 
 /// Largest overlap allowed at set-up and before a run warns, as a fraction of the radius.
@@ -444,6 +433,8 @@ impl Simulation {
             tool_torque_nm: vec![DVec3::ZERO; if has_tools { n } else { 0 }],
             tool_rolling_nm: vec![0.0; if has_tools { n } else { 0 }],
             drifted: None,
+            #[cfg(test)]
+            reverse_blocks: false,
         };
         // room for a dense packing (about 3.5 candidates per sphere in a half list)
         neighbor::reserve(&mut sim.contacts, &mut sim.scratch, 5 * n + 1024, n + 64);
@@ -506,6 +497,8 @@ impl Simulation {
             tool_torque_nm: Vec::new(),
             tool_rolling_nm: Vec::new(),
             drifted: None,
+            #[cfg(test)]
+            reverse_blocks: false,
         };
         let n = sim.particles.len();
         if !sim.tools.is_empty() {
@@ -692,21 +685,20 @@ impl Simulation {
     }
 
     fn compute_contact_forces(&mut self) {
-        let direct = rayon::current_num_threads() == 1;
+        #[cfg(test)]
+        let reverse_blocks = self.reverse_blocks;
+        #[cfg(not(test))]
+        let reverse_blocks = false;
         let n = self.particles.len();
         let block_shift = neighbor::contact_block_shift(n);
-        let stride = if direct { 2 } else { 1 };
-        if self.direct_j.sums.len() != stride * n {
+        if self.direct_j.sums.len() != 2 * n {
             // zero, and kept zero by the gather, which takes them
-            self.direct_j.sums = vec![JSum::default(); stride * n];
+            self.direct_j.sums = vec![JSum::default(); 2 * n];
         }
-        self.direct_j.stride = stride;
-        if !direct {
-            self.adjacency.ensure_j_side(&self.contacts.pairs);
-            let n_across = self.adjacency.j_live.len();
-            if self.pair_j_side.len() != n_across {
-                self.pair_j_side.resize(n_across, JSide::default());
-            }
+        self.adjacency.ensure_j_side(&self.contacts.pairs);
+        let n_buffered = self.adjacency.j_live.len();
+        if self.pair_j_side.len() != n_buffered {
+            self.pair_j_side.resize(n_buffered, JSide::default());
         }
         let mats = &self.materials;
         let models = self.config.models;
@@ -747,29 +739,31 @@ impl Simulation {
         let list = &mut self.contacts;
         let pairs = &list.pairs;
         assert!(
-            (direct || (j_slot.len() == pairs.len() && self.pair_j_side.len() == j_live.len()))
+            j_slot.len() == pairs.len()
+                && self.pair_j_side.len() == j_live.len()
                 && list.pair_history.len() == pairs.len()
                 && (!epsd || list.pair_rolling.len() == pairs.len())
         );
         let j_side = Disjoint::new(&mut self.pair_j_side);
         let live = Disjoint::new(j_live);
-        let j_slots: &[u32] = if direct { &[] } else { j_slot };
         let sums = Disjoint::new(&mut self.direct_j.sums);
         // SAFETY (both closures): pair k and its slot belong to body i's run, which
-        // the task of i's contact block handles; so does body j's `inside` sum if
-        // j is in that block; `across` is only used on one thread
-        let hand_to_j = |slot: usize, i: usize, j: usize, side: JSide| unsafe {
-            let across = (i >> block_shift != j >> block_shift) as usize;
-            if direct || across == 0 {
-                sums.get_mut(stride * j + across).add(&side);
-            } else {
+        // the task of i's contact block handles; so do body j's `inside` sum if j
+        // is in that block, and its `from_previous` sum if j is in the next block
+        // (`neighbor::j_share_route`: no other task writes either)
+        let hand_to_j = |k: usize, i: usize, j: usize, side: JSide| unsafe {
+            let route = neighbor::j_share_route(i, j, block_shift);
+            if route == neighbor::J_BUFFERED {
+                let slot = j_slot[k] as usize;
                 live.write(slot, 1);
                 j_side.write(slot, side);
+            } else {
+                sums.get_mut(2 * j + route).add(&side);
             }
         };
-        let apart = |slot: usize| {
-            if !direct && slot != neighbor::NO_SLOT as usize {
-                unsafe { live.write(slot, 0) };
+        let apart = |k: usize, i: usize, j: usize| {
+            if neighbor::j_share_route(i, j, block_shift) == neighbor::J_BUFFERED {
+                unsafe { live.write(j_slot[k] as usize, 0) };
             }
         };
         let history = Disjoint::new(&mut list.pair_history);
@@ -781,13 +775,12 @@ impl Simulation {
             let [a, len] = i_run[i];
             let (xi, vel_i, omg_i) = (pos[i], vel[i], omg[i]);
             let (ri, mi, mat_i) = (rad[i], mass[i], mat[i] as usize);
-            for k in a as usize..(a + len) as usize {
-                let j = pairs[k].j as usize;
-                // (no j slots with one thread: body j's share goes straight to it)
-                let slot = if direct { 0 } else { j_slot[k] as usize };
+            let run = a as usize..(a + len) as usize;
+            for (k, e) in run.clone().zip(&pairs[run]) {
+                let j = e.j as usize;
                 // SAFETY: the runs of `i_run` partition the pair list (checked when
                 // the adjacency is built) and `j_slot` is one-to-one, so pair k
-                // and slot `slot` belong to this particle's run only.
+                // and its slot belong to this particle's run only.
                 let h = unsafe { history.get_mut(k) };
                 let params = mats.pair(mat_i, mat[j] as usize);
                 let d = xi - pos[j];
@@ -795,7 +788,7 @@ impl Simulation {
                 let rj = rad[j];
                 let sum = ri + rj;
                 if params.surface_energy_j_per_m2 == 0.0 && dist2 >= sum * sum {
-                    apart(slot);
+                    apart(k, i, j);
                     // most candidates are apart: write the history only if it holds something
                     if h.is_active() {
                         *h = StoredHistory::default();
@@ -835,7 +828,7 @@ impl Simulation {
                 let old = h.with_rolling(old_roll);
                 let (f, nh) = contact::evaluate(params, &models, &kin, &old, dt);
                 hand_to_j(
-                    slot,
+                    k,
                     i,
                     j,
                     JSide {
@@ -864,162 +857,170 @@ impl Simulation {
                 .map(|&m0| mats.pair(m0 as usize, m0 as usize));
             // one task per contact block (it owns the block's `inside` sums)
             let block = 1usize << block_shift;
-            force_n
+            let tasks = force_n
                 .par_chunks_mut(block)
                 .zip(torque_nm.par_chunks_mut(block))
                 .zip(rolling_moment_nm.par_chunks_mut(block))
-                .enumerate()
-                .for_each(|(task, ((force_out, torque_out), rolling_out))| {
-                    let first = task * block;
-                    let mut b = PairBatch::default();
-                    if let Some(p) = uniform {
-                        b.fill_parameters(p);
+                .enumerate();
+            let task_body = |(task, ((force_out, torque_out), rolling_out)): BlockTask| {
+                let first = task * block;
+                let mut b = PairBatch::default();
+                if let Some(p) = uniform {
+                    b.fill_parameters(p);
+                }
+                // particles [pending, i) have their contacts in the batch
+                let mut pending = first;
+                // evaluate the batch, then sum each pending particle's share in run order
+                let flush = |b: &mut PairBatch,
+                             upto: usize,
+                             pending: &mut usize,
+                             force_out: &mut [DVec3],
+                             torque_out: &mut [DVec3],
+                             rolling_out: &mut [f64]| {
+                    // body j's sums are scattered: ask for them before the
+                    // kernel runs, so they are in cache when the shares are added
+                    for l in 0..b.len {
+                        let j = pairs[b.pair[l] as usize].j as usize;
+                        let route = neighbor::j_share_route(b.owner[l] as usize, j, block_shift);
+                        if route != neighbor::J_BUFFERED {
+                            sums.prefetch_write(2 * j + route);
+                        }
                     }
-                    // particles [pending, i) have their contacts in the batch
-                    let mut pending = first;
-                    // evaluate the batch, then sum each pending particle's share in run order
-                    let flush = |b: &mut PairBatch,
-                                 upto: usize,
-                                 pending: &mut usize,
-                                 force_out: &mut [DVec3],
-                                 torque_out: &mut [DVec3],
-                                 rolling_out: &mut [f64]| {
-                        // body j's sums are scattered: ask for them before the
-                        // kernel runs, so they are in cache when the shares are added
-                        for l in 0..b.len {
-                            let j = pairs[b.pair[l] as usize].j as usize;
-                            let across =
-                                (b.owner[l] as usize >> block_shift != j >> block_shift) as usize;
-                            if direct || across == 0 {
-                                sums.prefetch_write(stride * j + across);
+                    b.evaluate(dt, rolling_law);
+                    let mut l = 0;
+                    for q in *pending..upto {
+                        let mut force = weight(q);
+                        let mut torque = DVec3::ZERO;
+                        let mut rolling = 0.0;
+                        while l < b.len && b.owner[l] as usize == q {
+                            let f = b.force_i(l);
+                            force += f;
+                            torque += b.torque_i(l);
+                            rolling += b.rolling_i(l);
+                            let k = b.pair[l] as usize;
+                            // SAFETY: pair k and its slot belong to particle q's run,
+                            // which only this task handles (see the scalar path)
+                            hand_to_j(
+                                k,
+                                q,
+                                pairs[k].j as usize,
+                                JSide {
+                                    force_i_n: f,
+                                    torque_j_nm: b.torque_j(l),
+                                    rolling_j_nm: b.rolling_j(l),
+                                },
+                            );
+                            unsafe {
+                                let h = history.get_mut(k);
+                                *h = StoredHistory {
+                                    tangential_m: b.tangential(l),
+                                    touched: h.touched && b.overlap_m[l] > 0.0,
+                                };
                             }
+                            l += 1;
                         }
-                        b.evaluate(dt, rolling_law);
-                        let mut l = 0;
-                        for q in *pending..upto {
-                            let mut force = weight(q);
-                            let mut torque = DVec3::ZERO;
-                            let mut rolling = 0.0;
-                            while l < b.len && b.owner[l] as usize == q {
-                                let f = b.force_i(l);
-                                force += f;
-                                torque += b.torque_i(l);
-                                rolling += b.rolling_i(l);
-                                let k = b.pair[l] as usize;
-                                // SAFETY: pair k and its slot belong to particle q's run,
-                                // which only this task handles (see the scalar path)
-                                hand_to_j(
-                                    b.slot[l] as usize,
-                                    q,
-                                    pairs[k].j as usize,
-                                    JSide {
-                                        force_i_n: f,
-                                        torque_j_nm: b.torque_j(l),
-                                        rolling_j_nm: b.rolling_j(l),
-                                    },
-                                );
-                                unsafe {
-                                    let h = history.get_mut(k);
-                                    *h = StoredHistory {
-                                        tangential_m: b.tangential(l),
-                                        touched: h.touched && b.overlap_m[l] > 0.0,
-                                    };
-                                }
-                                l += 1;
+                        force_out[q - first] = force;
+                        torque_out[q - first] = torque;
+                        rolling_out[q - first] = rolling;
+                    }
+                    b.len = 0;
+                    *pending = upto;
+                };
+                let count = force_out.len();
+                for i in first..first + count {
+                    let [a, len] = i_run[i];
+                    if b.len + len as usize > LANES {
+                        flush(&mut b, i, &mut pending, force_out, torque_out, rolling_out);
+                    }
+                    if len as usize > LANES {
+                        // a crowded particle: one batch per LANES contacts would split its
+                        // sum, so evaluate it with the scalar law (same bits)
+                        let (f, t, r) = scalar_particle(i);
+                        force_out[i - first] = f;
+                        torque_out[i - first] = t;
+                        rolling_out[i - first] = r;
+                        pending = i + 1;
+                        continue;
+                    }
+                    let (xi, vel_i, omg_i) = (pos[i], vel[i], omg[i]);
+                    let (ri, mi, mat_i) = (rad[i], mass[i], mat[i] as usize);
+                    for k in a as usize..(a + len) as usize {
+                        let j = pairs[k].j as usize;
+                        prefetch(pos, pairs, k + PREFETCH_AHEAD);
+                        // SAFETY: as in the scalar path
+                        let h = unsafe { history.get_mut(k) };
+                        let d = xi - pos[j];
+                        let dist2 = d.length_squared();
+                        let rj = rad[j];
+                        let sum = ri + rj;
+                        if dist2 >= sum * sum {
+                            apart(k, i, j);
+                            if h.is_active() {
+                                *h = StoredHistory::default();
                             }
-                            force_out[q - first] = force;
-                            torque_out[q - first] = torque;
-                            rolling_out[q - first] = rolling;
-                        }
-                        b.len = 0;
-                        *pending = upto;
-                    };
-                    let count = force_out.len();
-                    for i in first..first + count {
-                        let [a, len] = i_run[i];
-                        if b.len + len as usize > LANES {
-                            flush(&mut b, i, &mut pending, force_out, torque_out, rolling_out);
-                        }
-                        if len as usize > LANES {
-                            // a crowded particle: one batch per LANES contacts would split its
-                            // sum, so evaluate it with the scalar law (same bits)
-                            let (f, t, r) = scalar_particle(i);
-                            force_out[i - first] = f;
-                            torque_out[i - first] = t;
-                            rolling_out[i - first] = r;
-                            pending = i + 1;
                             continue;
                         }
-                        let (xi, vel_i, omg_i) = (pos[i], vel[i], omg[i]);
-                        let (ri, mi, mat_i) = (rad[i], mass[i], mat[i] as usize);
-                        for k in a as usize..(a + len) as usize {
-                            let j = pairs[k].j as usize;
-                            let slot = if direct { 0 } else { j_slot[k] as usize };
-                            prefetch(pos, pairs, j_slots, &j_side, k + PREFETCH_AHEAD);
-                            // SAFETY: as in the scalar path
-                            let h = unsafe { history.get_mut(k) };
-                            let d = xi - pos[j];
-                            let dist2 = d.length_squared();
-                            let rj = rad[j];
-                            let sum = ri + rj;
-                            if dist2 >= sum * sum {
-                                apart(slot);
-                                if h.is_active() {
-                                    *h = StoredHistory::default();
-                                }
-                                continue;
-                            }
-                            let input = BatchInput {
-                                separation_m: d,
-                                distance2_m2: dist2,
-                                radius_i_m: ri,
-                                radius_j_m: rj,
-                                mass_i_kg: mi,
-                                mass_j_kg: mass[j],
-                                velocity_i_m_per_s: vel_i,
-                                velocity_j_m_per_s: vel[j],
-                                omega_i_rad_per_s: omg_i,
-                                omega_j_rad_per_s: omg[j],
-                                tangential_m: h.tangential_m,
-                            };
-                            let (k, slot, i) = (k as u32, slot as u32, i as u32);
-                            if uniform.is_some() {
-                                b.push_kinematics(&input, k, slot, i);
-                            } else {
-                                // no cohesion anywhere, so the pair parameters matter
-                                // only when touching
-                                b.push(&input, mats.pair(mat_i, mat[j] as usize), k, slot, i);
-                            }
+                        let input = BatchInput {
+                            separation_m: d,
+                            distance2_m2: dist2,
+                            radius_i_m: ri,
+                            radius_j_m: rj,
+                            mass_i_kg: mi,
+                            mass_j_kg: mass[j],
+                            velocity_i_m_per_s: vel_i,
+                            velocity_j_m_per_s: vel[j],
+                            omega_i_rad_per_s: omg_i,
+                            omega_j_rad_per_s: omg[j],
+                            tangential_m: h.tangential_m,
+                        };
+                        let (k, i) = (k as u32, i as u32);
+                        if uniform.is_some() {
+                            b.push_kinematics(&input, k, i);
+                        } else {
+                            // no cohesion anywhere, so the pair parameters matter
+                            // only when touching
+                            b.push(&input, mats.pair(mat_i, mat[j] as usize), k, i);
                         }
                     }
-                    flush(
-                        &mut b,
-                        first + count,
-                        &mut pending,
-                        force_out,
-                        torque_out,
-                        rolling_out,
-                    );
-                });
+                }
+                flush(
+                    &mut b,
+                    first + count,
+                    &mut pending,
+                    force_out,
+                    torque_out,
+                    rolling_out,
+                );
+            };
+            if reverse_blocks {
+                tasks.rev().for_each(task_body);
+            } else {
+                tasks.for_each(task_body);
+            }
         } else {
             // one task per contact block (it owns the block's `inside` sums)
             let block = 1usize << block_shift;
-            force_n
+            let tasks = force_n
                 .par_chunks_mut(block)
                 .zip(torque_nm.par_chunks_mut(block))
                 .zip(rolling_moment_nm.par_chunks_mut(block))
-                .enumerate()
-                .for_each(|(task, ((force_out, torque_out), rolling_out))| {
-                    let first = task * block;
-                    for (q, ((f_out, t_out), r_out)) in force_out
-                        .iter_mut()
-                        .zip(torque_out.iter_mut())
-                        .zip(rolling_out.iter_mut())
-                        .enumerate()
-                    {
-                        (*f_out, *t_out, *r_out) = scalar_particle(first + q);
-                    }
-                });
+                .enumerate();
+            let task_body = |(task, ((force_out, torque_out), rolling_out)): BlockTask| {
+                let first = task * block;
+                for (q, ((f_out, t_out), r_out)) in force_out
+                    .iter_mut()
+                    .zip(torque_out.iter_mut())
+                    .zip(rolling_out.iter_mut())
+                    .enumerate()
+                {
+                    (*f_out, *t_out, *r_out) = scalar_particle(first + q);
+                }
+            };
+            if reverse_blocks {
+                tasks.rev().for_each(task_body);
+            } else {
+                tasks.for_each(task_body);
+            }
         }
         let pos = &self.particles.position_m;
         let vel = &self.particles.velocity_m_per_s;
@@ -1111,8 +1112,6 @@ impl Simulation {
         let p = &mut self.particles;
         let adj = &self.adjacency;
         let pjs = &self.pair_j_side;
-        let stride = self.direct_j.stride;
-        let one_thread = stride == 2;
         let sums = Disjoint::new(&mut self.direct_j.sums);
         let wf = &self.wall_forces;
         let half = if kick { 0.5 * self.dt_s } else { 0.0 };
@@ -1147,23 +1146,19 @@ impl Simulation {
                 |(k, (((((((((f, t), v), w), m), ii), c), moment), x), im))| {
                     // fixed order: weight + pairs as body i (summed by the contact
                     // stage), pairs as body j, walls, tools
-                    // body j's shares, each part summed from zero in the visiting
-                    // order: pairs inside its contact block (by the contact stage), then
-                    // pairs across blocks (by a one-thread stage, or here from the
-                    // j-ordered buffer)
-                    // SAFETY: element k is particle k's only, and one task handles it
-                    let inside = std::mem::take(unsafe { sums.get_mut(stride * k) });
-                    let mut across = JSum::default();
-                    if one_thread {
-                        // SAFETY: as above
-                        across = std::mem::take(unsafe { sums.get_mut(stride * k + 1) });
-                    } else {
-                        // an apart pair's side was not written
-                        let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
-                        for (c, &on) in pjs[s0..s1].iter().zip(&adj.j_live[s0..s1]) {
-                            if on != 0 {
-                                across.add(c);
-                            }
+                    // body j's shares, each part summed in the visiting order: pairs
+                    // inside its contact block, then pairs from the block before
+                    // (both by the contact stage), then on from those the buffered
+                    // pairs (`neighbor::j_share_route`)
+                    // SAFETY: elements 2k and 2k + 1 are particle k's only, and one
+                    // task handles it
+                    let inside = std::mem::take(unsafe { sums.get_mut(2 * k) });
+                    let mut across = std::mem::take(unsafe { sums.get_mut(2 * k + 1) });
+                    // an apart pair's side was not written
+                    let (s0, s1) = (adj.j_start[k] as usize, adj.j_start[k + 1] as usize);
+                    for (c, &on) in pjs[s0..s1].iter().zip(&adj.j_live[s0..s1]) {
+                        if on != 0 {
+                            across.add(c);
                         }
                     }
                     let mut force = *f + (inside.force_n + across.force_n);
@@ -1553,9 +1548,13 @@ mod tests {
     }
 
     /// Spheres in a scattered store order that is never re-sorted, so many
-    /// pairs cross contact blocks (the j-ordered buffer, and on one thread the
-    /// `across` sums) from every block: one, two and three threads must give
-    /// the same bits.
+    /// pairs cross contact blocks by every route (`neighbor::j_share_route`):
+    /// one, two and three threads must give the same bits. The order is a
+    /// hashed shuffle, so a particle's neighbours lie in any blocks and many
+    /// particles get three or more shares by one route (with two, the order of
+    /// the additions could not show). Blocks of 256 particles are done so fast
+    /// that a second thread seldom takes one before the first thread has done
+    /// the blocks before it, so the test also runs the blocks last to first.
     #[test]
     fn unsorted_store_gives_the_same_bits_on_any_thread_count() {
         let make = || {
@@ -1580,16 +1579,22 @@ mod tests {
                 ..SimConfig::default()
             };
             let mut sim = Simulation::new(config, grain_table(1e6), &spheres, walls).unwrap();
-            // scramble the store (set-up sorts it by cell): k·577 mod n, 577 prime to n
-            let order: Vec<u32> = (0..n as u32).map(|k| k * 577 % n as u32).collect();
+            // scramble the store (set-up sorts it by cell): sorted by a hash of k
+            let mut order: Vec<u32> = (0..n as u32).collect();
+            order.sort_by_key(|&k| {
+                (k as u64 + 1)
+                    .wrapping_mul(0x9e37_79b9_7f4a_7c15)
+                    .rotate_left(29)
+            });
             sim.particles
                 .permute(&order, &mut crate::particles::PermuteScratch::default());
             sim.rebuild_neighbors(false);
             sim
         };
-        let run = |threads: usize| {
+        let run = |threads: usize, reverse_blocks: bool| {
             crate::with_threads(Some(threads), || {
                 let mut sim = make();
+                sim.reverse_blocks = reverse_blocks;
                 sim.run(600).unwrap();
                 // the j side as the last contact stage used it
                 let slotted = sim.adjacency.j_live.len();
@@ -1597,17 +1602,20 @@ mod tests {
             })
             .unwrap()
         };
-        let (one, touching, _) = run(1);
-        let (two, _, slotted) = run(2);
-        let (three, _, _) = run(3);
+        let (one, touching, _) = run(1, false);
+        let (two, _, slotted) = run(2, false);
+        let (three, _, _) = run(3, false);
+        // a schedule that threads rarely take on so small a system
+        let (backwards, _, _) = run(1, true);
         assert!(touching > 1000, "{touching} touching pairs");
-        assert!(
-            slotted > 50,
-            "{slotted} pairs across blocks with j-side slots"
-        );
+        assert!(slotted > 50, "{slotted} buffered pairs with j-side slots");
         assert!(
             one == two && one == three,
             "the bits depend on the thread count"
+        );
+        assert!(
+            one == backwards,
+            "the bits depend on the order of the blocks"
         );
     }
 

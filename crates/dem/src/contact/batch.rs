@@ -82,9 +82,8 @@ pub struct PairBatch {
     pub rolling_j_nm: [f64; LANES],
     /// δ = R_i + R_j − distance, m (an output, for the caller's history rule).
     pub overlap_m: [f64; LANES],
-    // bookkeeping of the caller: pair index, j slot, owner particle
+    // bookkeeping of the caller: pair index, owner particle
     pub pair: [u32; LANES],
-    pub slot: [u32; LANES],
     pub owner: [u32; LANES],
 }
 
@@ -118,7 +117,6 @@ impl Default for PairBatch {
             rolling_i_nm: z,
             rolling_j_nm: z,
             pair: [0; LANES],
-            slot: [0; LANES],
             owner: [0; LANES],
         }
     }
@@ -187,9 +185,9 @@ impl PairBatch {
 
     /// Append one contact (the batch must not be full).
     #[inline]
-    pub fn push(&mut self, c: &BatchInput, p: &PairParameters, pair: u32, slot: u32, owner: u32) {
+    pub fn push(&mut self, c: &BatchInput, p: &PairParameters, pair: u32, owner: u32) {
         let l = self.len;
-        self.push_kinematics(c, pair, slot, owner);
+        self.push_kinematics(c, pair, owner);
         self.modulus_pa[l] = p.effective_modulus_pa;
         self.shear_modulus_pa[l] = p.effective_shear_modulus_pa;
         self.damping_factor[l] = p.damping_factor;
@@ -213,7 +211,7 @@ impl PairBatch {
     /// Append one contact but leave its lane's pair parameters as they are
     /// (set by [`Self::fill_parameters`]); the batch must not be full.
     #[inline]
-    pub fn push_kinematics(&mut self, c: &BatchInput, pair: u32, slot: u32, owner: u32) {
+    pub fn push_kinematics(&mut self, c: &BatchInput, pair: u32, owner: u32) {
         let l = self.len;
         assert!(l < LANES);
         let vectors = [
@@ -235,7 +233,6 @@ impl PairBatch {
         self.mass_i_kg[l] = c.mass_i_kg;
         self.mass_j_kg[l] = c.mass_j_kg;
         self.pair[l] = pair;
-        self.slot[l] = slot;
         self.owner[l] = owner;
         self.len = l + 1;
     }
@@ -590,7 +587,7 @@ mod tests {
                 ..Default::default()
             };
             expected.push(evaluate(p, &models, &k, &old, dt));
-            batch.push(&input, p, case as u32, 0, 0);
+            batch.push(&input, p, case as u32, 0);
             if batch.is_full() {
                 batch.evaluate(dt, law);
                 for (l, (f, nh)) in expected.drain(..).enumerate() {
