@@ -68,7 +68,8 @@ pub struct Adjacency {
     pub wall_run: Vec<[u32; 2]>,
     pub j_start: Vec<u32>,
     pub j_entries: Vec<u32>,
-    /// For pair k, its slot in the j-ordered side buffer (inverse of `j_entries`).
+    /// For a buffered pair k, its slot in the j-ordered side buffer (inverse of
+    /// `j_entries`); [`NO_SLOT`] for the other pairs.
     pub j_slot: Vec<u32>,
     /// Per j slot: 1 if the contact stage wrote a j side there this step, 0 if
     /// the pair was apart (its side is then not written, and the gather skips it).

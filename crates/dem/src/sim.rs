@@ -556,8 +556,8 @@ impl Simulation {
                 .refresh_members(&self.particles.clump, &self.particles.id);
         }
         self.scan_tools(true);
-        // (the j-ordered buffer is sized by the contact stage, which needs it
-        // only with more than one thread)
+        // (the j-ordered buffer is sized by the contact stage, which builds the
+        // j side it describes)
         self.wall_forces
             .resize(self.contacts.walls.len(), ContactForces::default());
     }
