@@ -107,6 +107,29 @@ struct DirectJ {
 /// EDEM rolling-moment outputs.
 type BlockTask<'a> = (usize, ((&'a mut [DVec3], &'a mut [DVec3]), &'a mut [f64]));
 
+/// Run `task` once per contact block of `block` consecutive particles, on the
+/// pool's threads, with the block's index and its force, torque and EDEM
+/// rolling-moment outputs; `reverse` (tests only) starts from the last block.
+fn for_each_block(
+    force_n: &mut [DVec3],
+    torque_nm: &mut [DVec3],
+    rolling_moment_nm: &mut [f64],
+    block: usize,
+    reverse: bool,
+    task: impl Fn(BlockTask) + Sync + Send,
+) {
+    let tasks = force_n
+        .par_chunks_mut(block)
+        .zip(torque_nm.par_chunks_mut(block))
+        .zip(rolling_moment_nm.par_chunks_mut(block))
+        .enumerate();
+    if reverse {
+        tasks.rev().for_each(task);
+    } else {
+        tasks.for_each(task);
+    }
+}
+
 /// What a pair contact hands to body j, stored in j order so the gather reads
 /// it sequentially.
 #[derive(Clone, Copy, Debug, Default)]
@@ -847,6 +870,8 @@ impl Simulation {
             }
             (force, torque, rolling)
         };
+        // one task per contact block (it owns the block's `inside` sums)
+        let block = 1usize << block_shift;
         // the common laws (no cohesion, EDEM's or LIGGGHTS' constant rolling torque) run in batches
         if let Some(rolling_law) = BatchRolling::for_models(&models, mats) {
             // one particle material (the common case): every contact has the same
@@ -855,13 +880,6 @@ impl Simulation {
                 .first()
                 .filter(|&&m0| mat.iter().all(|&m| m == m0))
                 .map(|&m0| mats.pair(m0 as usize, m0 as usize));
-            // one task per contact block (it owns the block's `inside` sums)
-            let block = 1usize << block_shift;
-            let tasks = force_n
-                .par_chunks_mut(block)
-                .zip(torque_nm.par_chunks_mut(block))
-                .zip(rolling_moment_nm.par_chunks_mut(block))
-                .enumerate();
             let task_body = |(task, ((force_out, torque_out), rolling_out)): BlockTask| {
                 let first = task * block;
                 let mut b = PairBatch::default();
@@ -992,19 +1010,15 @@ impl Simulation {
                     rolling_out,
                 );
             };
-            if reverse_blocks {
-                tasks.rev().for_each(task_body);
-            } else {
-                tasks.for_each(task_body);
-            }
+            for_each_block(
+                force_n,
+                torque_nm,
+                rolling_moment_nm,
+                block,
+                reverse_blocks,
+                task_body,
+            );
         } else {
-            // one task per contact block (it owns the block's `inside` sums)
-            let block = 1usize << block_shift;
-            let tasks = force_n
-                .par_chunks_mut(block)
-                .zip(torque_nm.par_chunks_mut(block))
-                .zip(rolling_moment_nm.par_chunks_mut(block))
-                .enumerate();
             let task_body = |(task, ((force_out, torque_out), rolling_out)): BlockTask| {
                 let first = task * block;
                 for (q, ((f_out, t_out), r_out)) in force_out
@@ -1016,11 +1030,14 @@ impl Simulation {
                     (*f_out, *t_out, *r_out) = scalar_particle(first + q);
                 }
             };
-            if reverse_blocks {
-                tasks.rev().for_each(task_body);
-            } else {
-                tasks.for_each(task_body);
-            }
+            for_each_block(
+                force_n,
+                torque_nm,
+                rolling_moment_nm,
+                block,
+                reverse_blocks,
+                task_body,
+            );
         }
         let pos = &self.particles.position_m;
         let vel = &self.particles.velocity_m_per_s;
