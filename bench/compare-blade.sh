@@ -10,7 +10,8 @@
 # usage: bench/compare-blade.sh [PAIRS] [NP]
 #   PAIRS: run pairs (default 3; PAIRS=1 for a quick try), NP: LIGGGHTS ranks = soilbin threads (default 1)
 # env: PAIRS, NP (same as the arguments), STEPS (override the step count, both codes),
-#      SOILBIN_PEERS (peers dir), CARGO_TARGET_DIR, ROLLING (soilbin: edem, the default, or liggghts)
+#      SOILBIN_PEERS (peers dir), CARGO_TARGET_DIR, ROLLING (soilbin: liggghts, the case's cdt law and the default, or edem),
+#      EDEM_RUN (1, the default: one extra soilbin run with --rolling edem, whose force is printed for information; 0: skip)
 # Installs LIGGGHTS (`apt-get install -y liggghts`) and GNU time if they are missing.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
@@ -35,12 +36,21 @@ for k in $(seq 1 "$PAIRS"); do
   # run.sh copies the shipped bed and writes the STL into $WORK/data: soilbin reads the same files
   echo "pair $k/$PAIRS: soilbin ..." >&2
   "$BIN" bench blade --threads "$NP" --data "$WORK/data/bed.data" --stl "$WORK/data/blade.stl" \
-    --rolling "${ROLLING:-edem}" --force-csv "$WORK/soilbin_r$k.force.csv" "${SB_STEPS[@]}" \
+    --rolling "${ROLLING:-liggghts}" --force-csv "$WORK/soilbin_r$k.force.csv" "${SB_STEPS[@]}" \
     --timings --json > "$WORK/soilbin_r$k.json" 2> "$WORK/soilbin_r$k.log"
 done
+# one more soilbin run with EDEM's own law (lever R_i ~ 2 R*, static regime solved exactly), which is
+# not the case's law: its force is printed for information, outside the ratio and the band check
+EDEM_JSON=""
+if [ "${ROLLING:-liggghts}" != edem ] && [ "${EDEM_RUN:-1}" = 1 ]; then
+  echo "soilbin with --rolling edem (information) ..." >&2
+  "$BIN" bench blade --threads "$NP" --data "$WORK/data/bed.data" --stl "$WORK/data/blade.stl" \
+    --rolling edem "${SB_STEPS[@]}" --json > "$WORK/soilbin_edem.json" 2> "$WORK/soilbin_edem.log"
+  EDEM_JSON="$WORK/soilbin_edem.json"
+fi
 
 python3 "$PEERS/gen_case.py" params soft > "$WORK/params.txt"
-python3 - "$WORK" "$PAIRS" "$NP" <<'PY'
+python3 - "$WORK" "$PAIRS" "$NP" "$EDEM_JSON" <<'PY'
 import csv, json, statistics, sys
 work, pairs, np_ = sys.argv[1], int(sys.argv[2]), sys.argv[3]
 LO, HI = 0.3, 0.738               # the peers README's reference window (lo <= t < hi, as blade_force.py)
@@ -92,6 +102,12 @@ print(f"mean blade Fx over t in [{LO}, {HI}) s (median over pairs): soilbin {sb:
       f"liggghts {lg:.1f} N (this run), lammps {LAMMPS_FX_N:.1f} N (README)")
 print(f"band [min, max] of the references widened by 10 %: {lo_band:.1f} .. {hi_band:.1f} N of drag; "
       f"soilbin {abs(sb):.1f} N: {'inside' if inside else 'OUTSIDE'}")
+if len(sys.argv) > 4 and sys.argv[4]:
+    e = json.load(open(sys.argv[4]))
+    ef = e["mean_fx_window_n"] if e["mean_fx_window_n"] is not None else float("nan")
+    print(f"information: soilbin with EDEM's rolling law (--rolling edem, lever R_i, not the case's law): "
+          f"Fx {ef:.1f} N ({'inside' if lo_band <= abs(ef) <= hi_band else 'outside'} the band), "
+          f"{e['particle_steps_per_s']:.4e} ps/s")
 ls = lig_series(1)
 ljump = max(abs(b[1] - a[1]) for a, b in zip(ls, ls[1:]))
 print(f"blade sanity (pair 1): soilbin: spheres inside the blade (max over samples) {s['particles_inside_blade_max']}, "

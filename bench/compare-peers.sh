@@ -8,7 +8,7 @@
 #   SIZE 20k|100k|400k (default 100k), PAIRS >= 3 (default 3),
 #   VARIANT soft|stiff|coh (default soft), NP: LIGGGHTS ranks = soilbin threads (default 1)
 # env: STEPS (override the step count, both codes), SOILBIN_PEERS (peers dir), CARGO_TARGET_DIR,
-#      ROLLING (soilbin's rolling model: edem = EDEM standard, the default; liggghts = LIGGGHTS cdt)
+#      ROLLING (soilbin's rolling model: liggghts = LIGGGHTS cdt, the case's law and the default; edem = EDEM standard)
 # Installs LIGGGHTS (`apt-get install -y liggghts`) and GNU time if they are missing.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
@@ -32,7 +32,7 @@ for k in $(seq 1 "$PAIRS"); do
   echo "pair $k/$PAIRS: liggghts ..." >&2
   bash "$PEERS/run.sh" liggghts settle "$SIZE" "$NP" "$VARIANT" "r$k" > "$WORK/liggghts_r$k.csv"
   echo "pair $k/$PAIRS: soilbin ..." >&2
-  "$BIN" bench settle --particles "$N" --variant "$VARIANT" --threads "$NP" --data "$DATA" --rolling "${ROLLING:-edem}" \
+  "$BIN" bench settle --particles "$N" --variant "$VARIANT" --threads "$NP" --data "$DATA" --rolling "${ROLLING:-liggghts}" \
     "${SB_STEPS[@]}" --timings --json > "$WORK/soilbin_r$k.json" 2> "$WORK/soilbin_r$k.log"
 done
 

@@ -1,6 +1,10 @@
 //! `soilbin bench settle|blade`: throughput on the reference cases of
 //! `../shared/peers/` (same data file, box, time step and step count as the
-//! LIGGGHTS/LAMMPS runs), with soilbin's own EDEM contact laws.
+//! LIGGGHTS/LAMMPS runs). The contact laws are soilbin's own; the rolling law
+//! defaults to the one the peers' cases specify (limit torque mu_r R* |F_n| on
+//! the relative spin, LIGGGHTS `cdt`), so that a bench run is the peers' case
+//! and not a neighbouring one. `--rolling edem` runs the same case with EDEM's
+//! law (lever R_i, about 2 R*), soilbin's default for tillage scenarios.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -41,9 +45,10 @@ struct SettleArgs {
     /// soft (G = 1e6 Pa), stiff (G = 1e8 Pa) or coh (soft + JKR, gamma = 1.2 J/m2).
     #[arg(long, default_value = "soft")]
     variant: String,
-    /// Rolling friction: edem (constant torque on each body's own spin, R_i; default),
-    /// liggghts (LIGGGHTS cdt: relative spin, R*, no torsion part) or epsd (elastic-plastic spring).
-    #[arg(long, default_value = "edem")]
+    /// Rolling friction: liggghts (the peers' case law, LIGGGHTS cdt: relative spin,
+    /// R*, no torsion part; default), edem (constant torque on each body's own
+    /// spin, lever R_i) or epsd (elastic-plastic spring).
+    #[arg(long, default_value = "liggghts")]
     rolling: String,
     /// Worker threads (default: all cores).
     #[arg(long)]

@@ -53,9 +53,10 @@ pub struct BladeArgs {
     /// soft (G = 1e6 Pa, the peers' case), stiff (G = 1e8 Pa) or coh (soft + JKR between particles).
     #[arg(long, default_value = "soft")]
     variant: String,
-    /// Rolling friction: edem (constant torque on each body's own spin, R_i; default)
-    /// or liggghts (LIGGGHTS cdt: relative spin, R*, no torsion part).
-    #[arg(long, default_value = "edem")]
+    /// Rolling friction: liggghts (the peers' case law, LIGGGHTS cdt: relative spin,
+    /// R*, no torsion part; default) or edem (constant torque on each body's own
+    /// spin, lever R_i ~ 2 R*: twice the case's limit torque, and a static regime).
+    #[arg(long, default_value = "liggghts")]
     rolling: String,
     /// Settled bed data file (default: shared/peers/data/bed.data).
     #[arg(long, value_name = "FILE")]
@@ -273,16 +274,23 @@ fn blade_state(sim: &dem::Simulation) -> BladeState {
     }
 }
 
+/// The rolling law named on the command line. The peers' case specifies
+/// LIGGGHTS' `cdt` (limit torque mu_r R* |F_n| on the relative spin), which is
+/// soilbin's `RelativeConstantTorque`; EDEM's law has the lever R_i ~ 2 R*.
+fn rolling_model(name: &str) -> anyhow::Result<dem::RollingModel> {
+    Ok(match name {
+        "liggghts" => dem::RollingModel::RelativeConstantTorque,
+        "edem" => dem::RollingModel::ConstantTorque,
+        other => bail!("invalid rolling: '{other}' (expected liggghts or edem)"),
+    })
+}
+
 pub fn run(a: BladeArgs) -> anyhow::Result<()> {
     let variant = Variant::parse(&a.variant)?;
     if a.force_every == 0 {
         bail!("invalid force-every: 0 (must be at least 1)");
     }
-    let rolling = match a.rolling.as_str() {
-        "edem" => dem::RollingModel::ConstantTorque,
-        "liggghts" => dem::RollingModel::RelativeConstantTorque,
-        other => bail!("invalid rolling: '{other}' (expected edem or liggghts)"),
-    };
+    let rolling = rolling_model(&a.rolling)?;
     let t_setup = Instant::now();
     let data_path = match &a.data {
         Some(p) => p.clone(),
@@ -571,6 +579,27 @@ mod tests {
         assert_eq!(p.bed_top_m, 0.287547); // bed.data.info's ZTOP
         assert_eq!(clear_slot(&mut bed, &p), 185);
         assert_eq!(bed.atoms.len(), 24_610);
+    }
+
+    #[test]
+    fn default_rolling_law_is_the_peers_case_law() {
+        #[derive(clap::Parser)]
+        struct Cli {
+            #[command(flatten)]
+            blade: BladeArgs,
+        }
+        let a = <Cli as clap::Parser>::try_parse_from(["blade"])
+            .unwrap()
+            .blade;
+        assert_eq!(
+            rolling_model(&a.rolling).unwrap(),
+            dem::RollingModel::RelativeConstantTorque
+        );
+        assert_eq!(
+            rolling_model("edem").unwrap(),
+            dem::RollingModel::ConstantTorque
+        );
+        assert!(rolling_model("cdt2").is_err());
     }
 
     #[test]
