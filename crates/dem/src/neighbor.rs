@@ -75,9 +75,8 @@ pub struct Adjacency {
     /// the pair was apart (its side is then not written, and the gather skips it).
     pub j_live: Vec<u8>,
     cursor: Vec<u32>,
-    /// Per contact block, its buffered pairs as (j, pair index) in visiting
-    /// order (the j side's first pass, reused buffers).
-    across_of_block: Vec<Vec<(u32, u32)>>,
+    /// (i, pair index k, j) of the buffered pairs, in visiting order (scratch of the j side).
+    buffered: Vec<(u32, u32, u32)>,
     /// The j side (`j_start` … `j_live`) describes the current list. A rebuild
     /// leaves it out; the next contact stage builds it
     /// ([`Adjacency::ensure_j_side`]).
@@ -121,7 +120,7 @@ impl Adjacency {
         build_j_side(
             &self.i_run,
             pairs,
-            &mut self.across_of_block,
+            &mut self.buffered,
             &mut self.j_start,
             &mut self.j_entries,
             &mut self.j_slot,
@@ -837,14 +836,16 @@ pub const NO_SLOT: u32 = u32::MAX;
 /// The j side of the adjacency: per body j, the buffered pairs
 /// ([`j_share_route`]) where it is body j (CSR), in the order the contact stage
 /// visits them (particles in store order, each one's run as body i in list
-/// order; a first pass per contact block in parallel, then a counting sort by j
-/// of the buffered pairs alone). The gather sums body j's buffered shares in
-/// this order. Other pairs get [`NO_SLOT`].
+/// order). The gather sums body j's buffered shares in this order. Other pairs
+/// get [`NO_SLOT`]. The buffered pairs are a few in ten thousand, so one flat
+/// pass over the list finds them (a branch that is nearly never taken), and
+/// sorting that handful by (i, k) puts them in visiting order whether or not
+/// the list's runs are in store order; a counting sort by j follows.
 #[allow(clippy::too_many_arguments)]
 fn build_j_side(
     i_run: &[[u32; 2]],
     pairs: &[PairEntry],
-    across_of_block: &mut Vec<Vec<(u32, u32)>>,
+    buffered: &mut Vec<(u32, u32, u32)>,
     j_start: &mut Vec<u32>,
     j_entries: &mut Vec<u32>,
     j_slot: &mut Vec<u32>,
@@ -853,29 +854,19 @@ fn build_j_side(
 ) {
     let n = i_run.len();
     let shift = contact_block_shift(n);
-    let block = 1usize << shift;
-    // the blocks in parallel: each lists its buffered pairs in visiting order,
-    // so the lists concatenated in block order are in visiting order
-    across_of_block.resize_with(n.div_ceil(block), Vec::new);
-    across_of_block
-        .par_iter_mut()
-        .enumerate()
-        .for_each(|(b, out)| {
-            out.clear();
-            let (first, last) = (b * block, ((b + 1) * block).min(n));
-            for (i, &[a, len]) in (first..last).zip(&i_run[first..last]) {
-                for (k, e) in (a..a + len).zip(&pairs[a as usize..(a + len) as usize]) {
-                    if j_share_route(i, e.j as usize, shift) == J_BUFFERED {
-                        out.push((e.j, k));
-                    }
-                }
-            }
-        });
-    let n_across: usize = across_of_block.iter().map(Vec::len).sum();
+    buffered.clear();
+    for (k, e) in pairs.iter().enumerate() {
+        if j_share_route(e.i as usize, e.j as usize, shift) == J_BUFFERED {
+            buffered.push((e.i, k as u32, e.j));
+        }
+    }
+    // (i, k) is the visiting order: body i's run is visited in list order
+    buffered.sort_unstable();
+    let n_across = buffered.len();
     // then the counting sort by j of the buffered pairs only
     j_start.clear();
     j_start.resize(n + 1, 0);
-    for &(j, _) in across_of_block.iter().flatten() {
+    for &(_, _, j) in buffered.iter() {
         j_start[j as usize + 1] += 1;
     }
     for k in 0..n {
@@ -892,7 +883,7 @@ fn build_j_side(
     j_live.resize(n_across, 0);
     cursor.clear();
     cursor.extend_from_slice(&j_start[..n]);
-    for &(j, k) in across_of_block.iter().flatten() {
+    for &(_, k, j) in buffered.iter() {
         let at = &mut cursor[j as usize];
         j_entries[*at as usize] = k;
         j_slot[k as usize] = *at;
