@@ -75,6 +75,9 @@ pub struct Adjacency {
     /// the pair was apart (its side is then not written, and the gather skips it).
     pub j_live: Vec<u8>,
     cursor: Vec<u32>,
+    /// Per fixed chunk of the list, its buffered pairs as (i, pair index k, j)
+    /// (the j side's first pass; reused buffers).
+    buffered_of_chunk: Vec<Vec<(u32, u32, u32)>>,
     /// (i, pair index k, j) of the buffered pairs, in visiting order (scratch of the j side).
     buffered: Vec<(u32, u32, u32)>,
     /// The j side (`j_start` … `j_live`) describes the current list. A rebuild
@@ -120,6 +123,7 @@ impl Adjacency {
         build_j_side(
             &self.i_run,
             pairs,
+            &mut self.buffered_of_chunk,
             &mut self.buffered,
             &mut self.j_start,
             &mut self.j_entries,
@@ -830,6 +834,9 @@ pub const J_FROM_PREVIOUS: usize = 1;
 /// [`j_share_route`]: the j-ordered buffer (`j_slot`).
 pub const J_BUFFERED: usize = 2;
 
+/// Pairs per task of the j side's first pass.
+const J_SIDE_CHUNK: usize = 1 << 14;
+
 /// `j_slot` of a pair that is not buffered (it has no j-side slot).
 pub const NO_SLOT: u32 = u32::MAX;
 
@@ -837,14 +844,16 @@ pub const NO_SLOT: u32 = u32::MAX;
 /// ([`j_share_route`]) where it is body j (CSR), in the order the contact stage
 /// visits them (particles in store order, each one's run as body i in list
 /// order). The gather sums body j's buffered shares in this order. Other pairs
-/// get [`NO_SLOT`]. The buffered pairs are a few in ten thousand, so one flat
-/// pass over the list finds them (a branch that is nearly never taken), and
-/// sorting that handful by (i, k) puts them in visiting order whether or not
-/// the list's runs are in store order; a counting sort by j follows.
+/// get [`NO_SLOT`]. The buffered pairs are a few in ten thousand, so a flat
+/// pass over the list finds them (a branch that is nearly never taken; fixed
+/// chunks in parallel), and sorting that handful by (i, k) puts them in
+/// visiting order whether or not the list's runs are in store order; a
+/// counting sort by j follows.
 #[allow(clippy::too_many_arguments)]
 fn build_j_side(
     i_run: &[[u32; 2]],
     pairs: &[PairEntry],
+    buffered_of_chunk: &mut Vec<Vec<(u32, u32, u32)>>,
     buffered: &mut Vec<(u32, u32, u32)>,
     j_start: &mut Vec<u32>,
     j_entries: &mut Vec<u32>,
@@ -854,11 +863,29 @@ fn build_j_side(
 ) {
     let n = i_run.len();
     let shift = contact_block_shift(n);
+    // fixed chunks of the list in parallel (each also clears its pairs' j
+    // slots); the chunks' finds are then put in visiting order, so the result
+    // does not depend on the thread count
+    overwritten(j_slot, pairs.len());
+    buffered_of_chunk.resize_with(pairs.len().div_ceil(J_SIDE_CHUNK), Vec::new);
+    pairs
+        .par_chunks(J_SIDE_CHUNK)
+        .zip(j_slot.par_chunks_mut(J_SIDE_CHUNK))
+        .zip(buffered_of_chunk.par_iter_mut())
+        .enumerate()
+        .for_each(|(c, ((chunk, slots), out))| {
+            out.clear();
+            let base = c * J_SIDE_CHUNK;
+            for (k, (e, slot)) in (base..).zip(chunk.iter().zip(slots)) {
+                *slot = NO_SLOT;
+                if j_share_route(e.i as usize, e.j as usize, shift) == J_BUFFERED {
+                    out.push((e.i, k as u32, e.j));
+                }
+            }
+        });
     buffered.clear();
-    for (k, e) in pairs.iter().enumerate() {
-        if j_share_route(e.i as usize, e.j as usize, shift) == J_BUFFERED {
-            buffered.push((e.i, k as u32, e.j));
-        }
+    for b in buffered_of_chunk.iter() {
+        buffered.extend_from_slice(b);
     }
     // (i, k) is the visiting order: body i's run is visited in list order
     buffered.sort_unstable();
@@ -873,11 +900,6 @@ fn build_j_side(
         j_start[k + 1] += j_start[k];
     }
     overwritten(j_entries, n_across);
-    overwritten(j_slot, pairs.len());
-    j_slot
-        .par_iter_mut()
-        .with_min_len(1 << 14)
-        .for_each(|s| *s = NO_SLOT);
     j_live.clear();
     headroom(j_live, n_across);
     j_live.resize(n_across, 0);
