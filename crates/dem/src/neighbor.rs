@@ -834,8 +834,9 @@ pub const J_FROM_PREVIOUS: usize = 1;
 /// [`j_share_route`]: the j-ordered buffer (`j_slot`).
 pub const J_BUFFERED: usize = 2;
 
-/// Pairs per task of the j side's first pass.
-const J_SIDE_CHUNK: usize = 1 << 14;
+/// Pairs per task of the j side's first pass (small in tests, so that the
+/// neighbour tests' lists span many chunks).
+const J_SIDE_CHUNK: usize = if cfg!(test) { 1 << 8 } else { 1 << 14 };
 
 /// `j_slot` of a pair that is not buffered (it has no j-side slot).
 pub const NO_SLOT: u32 = u32::MAX;
@@ -1396,6 +1397,13 @@ mod tests {
             Adjacency::default(),
         );
         let extra = 0.001;
+        // first the random store without a re-sort: the list (cell order) is far
+        // from store order, and most pairs are buffered, several per body j
+        rebuild(
+            &mut p, &walls, &mut list, &mut s, &mut adj, extra, false, true,
+        );
+        let unsorted = check(&p, &walls, &list, &adj, extra);
+        assert!(unsorted[J_BUFFERED] > list.pairs.len() / 2);
         rebuild(
             &mut p, &walls, &mut list, &mut s, &mut adj, extra, true, true,
         );
