@@ -1,6 +1,6 @@
 //! `soilbin optimize`: maximise looseness and minimise draft over a box of
-//! spacings; the desirability optimum and the Pareto front (JSON per
-//! shared/design/architecture.md; CSV, JSON and a plot with `--out DIR`).
+//! spacings; the desirability optimum and the Pareto front (JSON as in the
+//! command-line contract, docs/cli.md; CSV, JSON and a plot with `--out DIR`).
 
 use std::path::PathBuf;
 

@@ -1,5 +1,5 @@
 //! `soilbin predict`: the paper's model (or a classical one) for one arrangement; a table
-//! with the per-tine breakdown, or `--json` (contract in shared/design/architecture.md).
+//! with the per-tine breakdown, or `--json` (contract in docs/cli.md).
 //!
 //! [`ModelArgs`] (parameter file, grid, reading options) is shared with other commands
 //! that evaluate the model, so every command resolves options the same way:

@@ -1,6 +1,5 @@
 //! Classical narrow-tine draft models used as cross-checks of the paper's model
-//! (`shared/design/tillage-models.md` §2–§3; equations, variants and defaults in
-//! `docs/classical-models.md`):
+//! (equations, variants, defaults and their sources in `docs/classical-models.md`):
 //!
 //! - [`ClassicModel::McKyes`]: McKyes & Ali (1977) centre wedge + side crescents, in the
 //!   N-factor form of McKyes (1985) ([`mckyes`]);

@@ -1,4 +1,4 @@
-//! The prediction model of Liu et al. (2025) as read in `shared/design/paper-model.md`:
+//! The prediction model of Liu et al. (2025), as the project reads its equations:
 //! soil wedges, regions S1–S5, element stresses, draft per tine (Eqs. 20–30), the
 //! disturbance region (Eq. 31), furrow width (Eq. 34) and looseness (Eqs. 32–33 with the
 //! mass-conservation closure). Every reading choice is documented in `docs/model.md`.
