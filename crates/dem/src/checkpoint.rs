@@ -19,7 +19,7 @@ use crate::error::{DemError, Result};
 use crate::material::MaterialTable;
 use crate::neighbor::ContactList;
 use crate::particles::ParticleStore;
-use crate::sim::{SimConfig, Simulation};
+use crate::sim::{Restored, SimConfig, Simulation};
 use crate::tool::Tool;
 use crate::wall::Wall;
 
@@ -92,11 +92,28 @@ pub fn from_bytes(bytes: &[u8], path: &str) -> Result<Simulation> {
             "format version {version}, this build reads {VERSION}"
         )));
     }
-    let mut state: State =
+    let state: State =
         postcard::from_bytes(&bytes[20..]).map_err(|e| err(format!("corrupt payload: {e}")))?;
-    state.particles.force_n = std::mem::take(&mut state.force_n);
-    state.particles.torque_nm = std::mem::take(&mut state.torque_nm);
-    Ok(Simulation::from_parts(state))
+    let mut particles = state.particles;
+    particles.force_n = state.force_n;
+    particles.torque_nm = state.torque_nm;
+    Ok(Simulation::restore(Restored {
+        config: state.config,
+        materials: state.materials,
+        particles,
+        walls: state.walls,
+        clumps: state.clumps,
+        tools: state.tools,
+        contacts: state.contacts,
+        reference_position_m: state.reference_position_m,
+        dt_s: state.dt_s,
+        rayleigh_time_s: state.rayleigh_time_s,
+        step: state.step,
+        time_s: state.time_s,
+        rebuilds: state.rebuilds,
+        wall_force_n: state.wall_force_n,
+        overlap_warned: state.overlap_warned,
+    }))
 }
 
 /// Write atomically: `path.tmp` then rename.

@@ -29,9 +29,10 @@ use geometry::ClumpTemplate;
 
 use crate::error::{DemError, Result};
 use crate::material::MaterialTable;
-use crate::particles::SphereSpec;
+use crate::particles::{ParticleStore, SphereSpec};
 use crate::rotor4;
-use crate::sim::Simulation;
+
+pub use crate::particles::NO_CLUMP;
 
 /// One clump as the user places it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -59,9 +60,6 @@ impl ClumpSpec {
         }
     }
 }
-
-/// Marks a sphere that is its own body (not a clump member).
-pub const NO_CLUMP: u32 = u32::MAX;
 
 /// The clumps of a simulation, structure of arrays.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
@@ -297,167 +295,211 @@ pub(crate) fn clump_members(
     Ok((spheres, bodies, members))
 }
 
-impl Simulation {
-    /// First half kick and drift of every clump, then its members are placed.
-    /// Returns the largest squared member displacement since the last rebuild.
-    pub(crate) fn clump_first_half(&mut self) -> f64 {
-        if self.clumps.is_empty() {
-            return 0.0;
-        }
-        let dt = self.dt_s;
-        let half = 0.5 * dt;
-        let c = &mut self.clumps;
-        // groups of four: the rotor runs four clumps side by side (`rotor4`,
-        // the same bits as one at a time)
-        const G: usize = rotor4::LANES;
-        c.position_m
-            .par_chunks_mut(G)
-            .zip(c.orientation.par_chunks_mut(G))
-            .zip(c.velocity_m_per_s.par_chunks_mut(G))
-            .zip(c.angular_momentum_nms.par_chunks_mut(G))
-            .zip(c.angular_velocity_rad_per_s.par_chunks_mut(G))
-            .zip(c.force_n.par_chunks(G))
-            .zip(c.torque_nm.par_chunks(G))
-            .zip(c.mass_kg.par_chunks(G))
-            .zip(c.principal_inertia_kg_m2.par_chunks(G))
-            .with_min_len(128)
-            .for_each(|((((((((x, q), v), l), w), f), t), m), i)| {
+/// What the clump stage needs to know of the step.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ClumpStep {
+    pub dt_s: f64,
+    pub gravity_m_per_s2: DVec3,
+    /// A body faster than this stops the run as unstable.
+    pub max_speed_m_per_s: f64,
+    /// The step being finished (for the instability message).
+    pub step: u64,
+}
+
+/// First half kick and drift of every clump, then its members are placed.
+/// Returns the largest squared member displacement from the rebuild
+/// reference `reference_position_m`.
+pub(crate) fn clump_first_half(
+    c: &mut ClumpBodies,
+    p: &mut ParticleStore,
+    reference_position_m: &[DVec3],
+    dt_s: f64,
+) -> f64 {
+    if c.is_empty() {
+        return 0.0;
+    }
+    let dt = dt_s;
+    let half = 0.5 * dt;
+    // groups of four: the rotor runs four clumps side by side (`rotor4`,
+    // the same bits as one at a time)
+    const G: usize = rotor4::LANES;
+    c.position_m
+        .par_chunks_mut(G)
+        .zip(c.orientation.par_chunks_mut(G))
+        .zip(c.velocity_m_per_s.par_chunks_mut(G))
+        .zip(c.angular_momentum_nms.par_chunks_mut(G))
+        .zip(c.angular_velocity_rad_per_s.par_chunks_mut(G))
+        .zip(c.force_n.par_chunks(G))
+        .zip(c.torque_nm.par_chunks(G))
+        .zip(c.mass_kg.par_chunks(G))
+        .zip(c.principal_inertia_kg_m2.par_chunks(G))
+        .with_min_len(128)
+        .for_each(|((((((((x, q), v), l), w), f), t), m), i)| {
+            for k in 0..x.len() {
+                v[k] += f[k] * (half / m[k]);
+                l[k] += t[k] * half;
+                x[k] += v[k] * dt;
+            }
+            if let (Ok(q4), Ok(l4), Ok(i4)) = (
+                <&[DQuat; G]>::try_from(&q[..]),
+                <&[DVec3; G]>::try_from(&l[..]),
+                <&[DVec3; G]>::try_from(i),
+            ) {
+                let (q_new, w_new) = rotor4::rotate_lanes(q4, l4, i4, dt);
+                q.copy_from_slice(&q_new);
+                w.copy_from_slice(&w_new);
+            } else {
                 for k in 0..x.len() {
-                    v[k] += f[k] * (half / m[k]);
-                    l[k] += t[k] * half;
-                    x[k] += v[k] * dt;
+                    q[k] = free_rotation(q[k], l[k], i[k], dt);
+                    w[k] = angular_velocity(q[k], l[k], i[k]);
                 }
-                if let (Ok(q4), Ok(l4), Ok(i4)) = (
-                    <&[DQuat; G]>::try_from(&q[..]),
-                    <&[DVec3; G]>::try_from(&l[..]),
-                    <&[DVec3; G]>::try_from(i),
-                ) {
-                    let (q_new, w_new) = rotor4::rotate_lanes(q4, l4, i4, dt);
-                    q.copy_from_slice(&q_new);
-                    w.copy_from_slice(&w_new);
+            }
+        });
+    place_members::<true>(c, p, reference_position_m)
+}
+
+/// Set the members' velocities (and with `POSITIONS` their positions) from
+/// their bodies; returns the largest squared displacement from the rebuild
+/// reference.
+fn place_members<const POSITIONS: bool>(
+    c: &ClumpBodies,
+    p: &mut ParticleStore,
+    reference_position_m: &[DVec3],
+) -> f64 {
+    p.position_m
+        .par_iter_mut()
+        .zip(p.velocity_m_per_s.par_iter_mut())
+        .zip(p.angular_velocity_rad_per_s.par_iter_mut())
+        .zip(p.clump.par_iter())
+        .zip(p.body_offset_m.par_iter())
+        .zip(reference_position_m.par_iter())
+        .with_min_len(2048)
+        .map(|(((((x, v), w), &k), o), x0)| {
+            if k == NO_CLUMP {
+                return 0.0;
+            }
+            let k = k as usize;
+            let r = c.orientation[k] * *o;
+            if POSITIONS {
+                *x = c.position_m[k] + r;
+            }
+            let omega = c.angular_velocity_rad_per_s[k];
+            *v = c.velocity_m_per_s[k] + omega.cross(r);
+            *w = omega;
+            (*x - *x0).length_squared()
+        })
+        .reduce(|| 0.0, f64::max)
+}
+
+/// Sum the members' forces into each clump (gravity once on the body), no
+/// kick: the forces of step 0 at set-up.
+pub(crate) fn sum_clump_forces(
+    c: &mut ClumpBodies,
+    p: &ParticleStore,
+    s: &ClumpStep,
+) -> Result<()> {
+    clump_forces(c, p, s, 0.0)
+}
+
+/// Sum the members' forces into each clump and apply the second half-step.
+/// The members' velocities are left as they were: the next step's first half
+/// places every member from its body (the spheres' first half leaves members
+/// alone), so `run` skips the placing for every step but its last, with the
+/// same bits.
+pub(crate) fn clump_forces_and_kick(
+    c: &mut ClumpBodies,
+    p: &ParticleStore,
+    s: &ClumpStep,
+) -> Result<()> {
+    clump_forces(c, p, s, 0.5 * s.dt_s)
+}
+
+/// [`clump_forces_and_kick`], then the members' velocities from their bodies
+/// (for a caller that looks at them after the step).
+pub(crate) fn clump_forces_kick_and_place(
+    c: &mut ClumpBodies,
+    p: &mut ParticleStore,
+    reference_position_m: &[DVec3],
+    s: &ClumpStep,
+) -> Result<()> {
+    if c.is_empty() {
+        return Ok(());
+    }
+    clump_forces_and_kick(c, p, s)?;
+    place_members::<false>(c, p, reference_position_m);
+    Ok(())
+}
+
+/// Sum the members' forces into each clump and kick by `half` (s).
+fn clump_forces(c: &mut ClumpBodies, p: &ParticleStore, s: &ClumpStep, half: f64) -> Result<()> {
+    if c.is_empty() {
+        return Ok(());
+    }
+    // time until the next force evaluation sees the spin (as in the gather)
+    let horizon = half + 0.5 * s.dt_s;
+    let g = s.gravity_m_per_s2;
+    let vmax = s.max_speed_m_per_s;
+    let (start, members) = (&c.member_start, &c.members);
+    c.force_n
+        .par_iter_mut()
+        .zip(c.torque_nm.par_iter_mut())
+        .zip(c.velocity_m_per_s.par_iter_mut())
+        .zip(c.angular_momentum_nms.par_iter_mut())
+        .zip(c.angular_velocity_rad_per_s.par_iter_mut())
+        .zip(c.position_m.par_iter())
+        .zip(c.orientation.par_iter())
+        .zip(c.mass_kg.par_iter())
+        .zip(c.principal_inertia_kg_m2.par_iter())
+        .enumerate()
+        .with_min_len(512)
+        .for_each(|(k, ((((((((f, t), v), l), w), x), q), m), i))| {
+            let mut force = *m * g;
+            let mut torque = DVec3::ZERO;
+            let mut moment = 0.0;
+            for &member in &members[start[k] as usize..start[k + 1] as usize] {
+                let m = member as usize;
+                let fs = p.force_n[m];
+                force += fs;
+                torque += (p.position_m[m] - *x).cross(fs) + p.torque_nm[m];
+                moment += p.rolling_moment_nm[m];
+            }
+            if moment > 0.0 {
+                // EDEM's rolling torque once per body, backward Euler in the
+                // spin as for spheres (`rolling::constant_torque_implicit`):
+                // stick if the torque that stops the body by the next force
+                // evaluation is within the summed moment, else −M along the
+                // trial spin. With a full inertia tensor this is the same rule
+                // written with angular momentum.
+                let l_trial = *l + torque * horizon;
+                let stop = -l_trial / horizon;
+                torque += if stop.length() <= moment {
+                    stop
                 } else {
-                    for k in 0..x.len() {
-                        q[k] = free_rotation(q[k], l[k], i[k], dt);
-                        w[k] = angular_velocity(q[k], l[k], i[k]);
-                    }
-                }
-            });
-        self.place_members(true)
+                    angular_velocity(*q, l_trial, *i).normalize_or_zero() * -moment
+                };
+            }
+            *f = force;
+            *t = torque;
+            *v += force * (half / *m);
+            *l += torque * half;
+            *w = angular_velocity(*q, *l, *i);
+        });
+    if let Some(k) = (0..c.len()).find(|&k| {
+        let ok =
+            c.velocity_m_per_s[k].length() <= vmax && c.angular_velocity_rad_per_s[k].is_finite();
+        !ok
+    }) {
+        let first = c.first_member_id[k];
+        return Err(DemError::Unstable {
+            step: s.step,
+            particle_id: first,
+            message: format!(
+                "(first sphere of clump {k}): clump velocity {} m/s, angular velocity {} rad/s (bound {vmax} m/s)",
+                c.velocity_m_per_s[k], c.angular_velocity_rad_per_s[k]
+            ),
+        });
     }
-
-    /// Set member positions (if `positions`) and velocities from their bodies;
-    /// returns the largest squared displacement from the rebuild reference.
-    fn place_members(&mut self, positions: bool) -> f64 {
-        let c = &self.clumps;
-        let p = &mut self.particles;
-        let reference = &self.reference_position_m;
-        p.position_m
-            .par_iter_mut()
-            .zip(p.velocity_m_per_s.par_iter_mut())
-            .zip(p.angular_velocity_rad_per_s.par_iter_mut())
-            .zip(p.clump.par_iter())
-            .zip(p.body_offset_m.par_iter())
-            .zip(reference.par_iter())
-            .with_min_len(2048)
-            .map(|(((((x, v), w), &k), o), x0)| {
-                if k == NO_CLUMP {
-                    return 0.0;
-                }
-                let k = k as usize;
-                let r = c.orientation[k] * *o;
-                if positions {
-                    *x = c.position_m[k] + r;
-                }
-                let omega = c.angular_velocity_rad_per_s[k];
-                *v = c.velocity_m_per_s[k] + omega.cross(r);
-                *w = omega;
-                (*x - *x0).length_squared()
-            })
-            .reduce(|| 0.0, f64::max)
-    }
-
-    /// Sum the members' forces into each clump (gravity once on the body), and
-    /// with `kick` apply the second half-step, and then (with `place`) update
-    /// the members' velocities. A member's state between steps matters only to
-    /// a caller: the next step's first half places every member from its body
-    /// (the spheres' first half leaves members alone), so `run` leaves `place`
-    /// out for every step but its last, with the same bits.
-    pub(crate) fn clump_forces(&mut self, kick: bool, place: bool) -> Result<()> {
-        if self.clumps.is_empty() {
-            return Ok(());
-        }
-        let half = if kick { 0.5 * self.dt_s } else { 0.0 };
-        // time until the next force evaluation sees the spin (as in the gather)
-        let horizon = half + 0.5 * self.dt_s;
-        let g = self.config.gravity_m_per_s2;
-        let vmax = self.config.max_speed_m_per_s;
-        let p = &self.particles;
-        let c = &mut self.clumps;
-        let (start, members) = (&c.member_start, &c.members);
-        c.force_n
-            .par_iter_mut()
-            .zip(c.torque_nm.par_iter_mut())
-            .zip(c.velocity_m_per_s.par_iter_mut())
-            .zip(c.angular_momentum_nms.par_iter_mut())
-            .zip(c.angular_velocity_rad_per_s.par_iter_mut())
-            .zip(c.position_m.par_iter())
-            .zip(c.orientation.par_iter())
-            .zip(c.mass_kg.par_iter())
-            .zip(c.principal_inertia_kg_m2.par_iter())
-            .enumerate()
-            .with_min_len(512)
-            .for_each(|(k, ((((((((f, t), v), l), w), x), q), m), i))| {
-                let mut force = *m * g;
-                let mut torque = DVec3::ZERO;
-                let mut moment = 0.0;
-                for &s in &members[start[k] as usize..start[k + 1] as usize] {
-                    let s = s as usize;
-                    let fs = p.force_n[s];
-                    force += fs;
-                    torque += (p.position_m[s] - *x).cross(fs) + p.torque_nm[s];
-                    moment += p.rolling_moment_nm[s];
-                }
-                if moment > 0.0 {
-                    // EDEM's rolling torque once per body, backward Euler in the
-                    // spin as for spheres (`rolling::constant_torque_implicit`):
-                    // stick if the torque that stops the body by the next force
-                    // evaluation is within the summed moment, else −M along the
-                    // trial spin. With a full inertia tensor this is the same rule
-                    // written with angular momentum.
-                    let l_trial = *l + torque * horizon;
-                    let stop = -l_trial / horizon;
-                    torque += if stop.length() <= moment {
-                        stop
-                    } else {
-                        angular_velocity(*q, l_trial, *i).normalize_or_zero() * -moment
-                    };
-                }
-                *f = force;
-                *t = torque;
-                *v += force * (half / *m);
-                *l += torque * half;
-                *w = angular_velocity(*q, *l, *i);
-            });
-        if let Some(k) = (0..c.len()).find(|&k| {
-            let ok = c.velocity_m_per_s[k].length() <= vmax
-                && c.angular_velocity_rad_per_s[k].is_finite();
-            !ok
-        }) {
-            let first = c.first_member_id[k];
-            return Err(DemError::Unstable {
-                step: self.step,
-                particle_id: first,
-                message: format!(
-                    "(first sphere of clump {k}): clump velocity {} m/s, angular velocity {} rad/s (bound {vmax} m/s)",
-                    c.velocity_m_per_s[k], c.angular_velocity_rad_per_s[k]
-                ),
-            });
-        }
-        if kick && place {
-            self.place_members(false);
-        }
-        Ok(())
-    }
+    Ok(())
 }
 
 /// Below this |θ/2| the series of [`half_angle_series`] is exact to rounding.

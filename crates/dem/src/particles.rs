@@ -1,6 +1,7 @@
 //! Particle store as structure of arrays. Every sphere carries a stable `id`
-//! (survives spatial re-sorting) and a `body` id: today every sphere is its own
-//! body; clumps (rigid groups of spheres, no intra-body contacts) will share one.
+//! (survives spatial re-sorting) and a `body` id: a free sphere is its own
+//! body; the member spheres of a clump (a rigid group of spheres, no contacts
+//! inside it) share their clump's.
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -8,6 +9,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{DemError, Result};
 use crate::material::MaterialTable;
+
+/// Marks a sphere that is its own body (not a clump member).
+pub const NO_CLUMP: u32 = u32::MAX;
 
 /// One sphere as the user specifies it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -79,7 +83,7 @@ pub struct ParticleStore {
     pub position_m: Vec<DVec3>,
     pub velocity_m_per_s: Vec<DVec3>,
     pub angular_velocity_rad_per_s: Vec<DVec3>,
-    /// Clump index of a member sphere, [`crate::clump::NO_CLUMP`] for a free sphere.
+    /// Clump index of a member sphere, [`NO_CLUMP`] for a free sphere.
     pub clump: Vec<u32>,
     /// Centre of a member sphere in its clump's body frame, m (zero for free spheres).
     pub body_offset_m: Vec<DVec3>,
@@ -139,7 +143,7 @@ impl ParticleStore {
             .push(s.angular_velocity_rad_per_s);
         self.force_n.push(DVec3::ZERO);
         self.torque_nm.push(DVec3::ZERO);
-        self.clump.push(crate::clump::NO_CLUMP);
+        self.clump.push(NO_CLUMP);
         self.body_offset_m.push(DVec3::ZERO);
         self.rolling_moment_nm.push(0.0);
         Ok(())
@@ -213,7 +217,7 @@ impl ParticleStore {
     pub fn kinetic_energy_j(&self) -> f64 {
         let mut e = 0.0;
         for k in 0..self.len() {
-            if self.clump[k] != crate::clump::NO_CLUMP {
+            if self.clump[k] != NO_CLUMP {
                 continue;
             }
             e += 0.5 * self.mass_kg[k] * self.velocity_m_per_s[k].length_squared()

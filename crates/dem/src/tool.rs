@@ -29,11 +29,13 @@ use serde::{Deserialize, Serialize};
 
 use geometry::{MeshCollider, MeshContact, MeshContactScratch, TriangleMesh};
 
-use crate::contact::{self, ContactForces, ContactKinematics, ContactModels, StoredHistory};
+use crate::contact::geometry::{
+    cohesive_reach_m, rigid_point_velocity_m_per_s, sphere_on_surface, SphereState,
+};
+use crate::contact::{self, ContactForces, ContactModels, StoredHistory};
 use crate::error::{DemError, Result};
 use crate::material::MaterialTable;
 use crate::particles::ParticleStore;
-use crate::sim::Simulation;
 use crate::wall::Wall;
 
 /// Most contacts one sphere can have with one tool in a step (a sphere in a
@@ -472,10 +474,12 @@ impl Tool {
     /// Velocity of the tool's material point at world position `x`, m/s.
     #[inline]
     pub fn velocity_at(&self, x_world: DVec3) -> DVec3 {
-        self.linear_velocity_m_per_s
-            + self
-                .angular_velocity_rad_per_s
-                .cross(x_world - self.reference_point_m())
+        rigid_point_velocity_m_per_s(
+            self.linear_velocity_m_per_s,
+            self.angular_velocity_rad_per_s,
+            self.reference_point_m(),
+            x_world,
+        )
     }
 
     /// Whether any point of the tool moved more than `limit_m` since the last scan.
@@ -561,7 +565,8 @@ impl Tool {
                 let i = k as usize;
                 let params = materials.pair(p.material[i] as usize, tool_mat);
                 let ri = p.radius_m[i];
-                let reach = -contact::interaction_threshold_m(params, ri);
+                let reach = cohesive_reach_m(params, ri);
+                let sphere = SphereState::of(p, i);
                 slot.count = 0;
                 SCRATCH.with(|cell| {
                     let (scratch, found) = &mut *cell.borrow_mut();
@@ -576,27 +581,16 @@ impl Tool {
                             .binary_search_by(|h| (h.particle_id, h.key).cmp(&(id, c.key)))
                             .ok()
                             .map(|x| history[x]);
-                        let rl = ri - overlap;
-                        let k = ContactKinematics {
-                            normal: n,
-                            overlap_m: overlap,
-                            effective_radius_m: ri,
-                            effective_mass_kg: p.mass_kg[i],
-                            lever_i_m: ri,
-                            lever_j_m: 0.0,
-                            rolling_lever_i_m: rl,
-                            rolling_lever_j_m: 0.0,
-                            relative_velocity_m_per_s: p.velocity_m_per_s[i]
-                                + p.angular_velocity_rad_per_s[i].cross(-ri * n)
-                                - (v_ref + w_tool.cross(point - reference)),
-                            omega_i_rad_per_s: p.angular_velocity_rad_per_s[i],
-                            omega_j_rad_per_s: DVec3::ZERO,
-                            rolling_inertia_kg_m2: if epsd {
-                                1.0 / p.inv_inertia_per_kg_m2[i] + p.mass_kg[i] * rl * rl
-                            } else {
-                                0.0
-                            },
-                        };
+                        let surface_velocity =
+                            rigid_point_velocity_m_per_s(v_ref, w_tool, reference, point);
+                        let k = sphere_on_surface(
+                            &sphere,
+                            p.inv_inertia_per_kg_m2[i],
+                            n,
+                            overlap,
+                            surface_velocity,
+                            epsd,
+                        );
                         let h = old.map_or_else(Default::default, |o| {
                             o.history.with_rolling(o.rolling_nm)
                         });
@@ -718,47 +712,77 @@ pub(crate) fn check_tool_in_domain(tool: &Tool, walls: &[Wall]) -> Result<()> {
     Ok(())
 }
 
-impl Simulation {
-    /// Rescan the candidates of every tool that moved more than a skin since its
-    /// last scan (`all`: every tool, after a neighbour rebuild).
-    pub(crate) fn scan_tools(&mut self, all: bool) {
-        let skin = self.config.skin_m;
-        // extra_m = skin + widest cohesive gap; one more skin for the particles'
-        // own motion between scans (see the module doc)
-        let margin = self.extra_m + skin;
-        for t in &mut self.tools {
-            if all || t.needs_rescan(skin) {
-                t.scan(&self.particles, margin);
-            }
+/// Force, torque and EDEM rolling moment of the tools on each particle this
+/// step (zero off the tools' candidates; the gather adds them). Sized only
+/// when there are tools (56 B a particle).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct ToolBuffers {
+    pub force_n: Vec<DVec3>,
+    pub torque_nm: Vec<DVec3>,
+    pub rolling_nm: Vec<f64>,
+}
+
+impl ToolBuffers {
+    /// Zeroed buffers for `n` particles.
+    pub(crate) fn for_particles(n: usize) -> Self {
+        ToolBuffers {
+            force_n: vec![DVec3::ZERO; n],
+            torque_nm: vec![DVec3::ZERO; n],
+            rolling_nm: vec![0.0; n],
         }
     }
+}
 
-    /// Contacts of all tools: loads on the tools and forces on the particles
-    /// (into the per-particle tool buffers).
-    pub(crate) fn tool_contacts(&mut self) {
-        let models = self.config.models;
-        for t in &mut self.tools {
-            t.contact_pass(
-                &self.particles,
-                &self.materials,
-                &models,
-                self.dt_s,
-                &mut self.tool_force_n,
-                &mut self.tool_torque_nm,
-                &mut self.tool_rolling_nm,
-            );
+/// Rescan the candidates of every tool that moved more than a skin since its
+/// last scan (`all`: every tool, after a neighbour rebuild). `extra_m` is the
+/// neighbour reach beyond touching (skin + widest cohesive reach).
+pub(crate) fn scan_tools(
+    tools: &mut [Tool],
+    particles: &ParticleStore,
+    skin_m: f64,
+    extra_m: f64,
+    all: bool,
+) {
+    // one more skin for the particles' own motion between scans (see the module doc)
+    let margin = extra_m + skin_m;
+    for t in tools {
+        if all || t.needs_rescan(skin_m) {
+            t.scan(particles, margin);
         }
     }
+}
 
-    /// Zero the per-particle tool buffers after the gather has added them.
-    pub(crate) fn clear_tool_buffers(&mut self) {
-        for t in &self.tools {
-            for &k in &t.candidates {
-                let k = k as usize;
-                self.tool_force_n[k] = DVec3::ZERO;
-                self.tool_torque_nm[k] = DVec3::ZERO;
-                self.tool_rolling_nm[k] = 0.0;
-            }
+/// Contacts of all tools: loads on the tools and forces on the particles
+/// (into the per-particle tool buffers).
+pub(crate) fn tool_contacts(
+    tools: &mut [Tool],
+    particles: &ParticleStore,
+    materials: &MaterialTable,
+    models: &ContactModels,
+    dt_s: f64,
+    buffers: &mut ToolBuffers,
+) {
+    for t in tools {
+        t.contact_pass(
+            particles,
+            materials,
+            models,
+            dt_s,
+            &mut buffers.force_n,
+            &mut buffers.torque_nm,
+            &mut buffers.rolling_nm,
+        );
+    }
+}
+
+/// Zero the per-particle tool buffers after the gather has added them.
+pub(crate) fn clear_tool_buffers(tools: &[Tool], buffers: &mut ToolBuffers) {
+    for t in tools {
+        for &k in &t.candidates {
+            let k = k as usize;
+            buffers.force_n[k] = DVec3::ZERO;
+            buffers.torque_nm[k] = DVec3::ZERO;
+            buffers.rolling_nm[k] = 0.0;
         }
     }
 }

@@ -146,34 +146,11 @@ pub struct BatchInput {
 }
 
 impl BatchInput {
-    /// The contact kinematics of this pair (the scalar path's; the batch repeats
-    /// these operations lane by lane). Rolling inertia is left at 0.
+    /// The contact kinematics of this pair ([`super::geometry::sphere_sphere`];
+    /// the batch repeats its operations lane by lane). Rolling inertia is left at 0.
     #[inline]
     pub fn kinematics(&self) -> ContactKinematics {
-        let (ri, rj) = (self.radius_i_m, self.radius_j_m);
-        let (mi, mj) = (self.mass_i_kg, self.mass_j_kg);
-        let sum = ri + rj;
-        let dist = self.distance2_m2.sqrt();
-        let n = self.separation_m * (1.0 / dist);
-        let overlap = sum - dist;
-        let vi = self.velocity_i_m_per_s + self.omega_i_rad_per_s.cross(-ri * n);
-        let vj = self.velocity_j_m_per_s + self.omega_j_rad_per_s.cross(rj * n);
-        // one division for both R* and m*
-        let inv = 1.0 / (sum * (mi + mj));
-        ContactKinematics {
-            normal: n,
-            overlap_m: overlap,
-            effective_radius_m: ri * rj * (mi + mj) * inv,
-            effective_mass_kg: mi * mj * sum * inv,
-            lever_i_m: ri,
-            lever_j_m: rj,
-            rolling_lever_i_m: ri - 0.5 * overlap,
-            rolling_lever_j_m: rj - 0.5 * overlap,
-            relative_velocity_m_per_s: vi - vj,
-            omega_i_rad_per_s: self.omega_i_rad_per_s,
-            omega_j_rad_per_s: self.omega_j_rad_per_s,
-            rolling_inertia_kg_m2: 0.0,
-        }
+        super::geometry::sphere_sphere(self)
     }
 }
 

@@ -1,8 +1,10 @@
 //! Contact laws as pure functions: kinematics of one contact + mixed pair
 //! parameters + history → forces, torques and new history. The same law serves
-//! sphere–sphere and sphere–wall contacts (and later sphere–triangle).
+//! sphere–sphere, sphere–wall and sphere–triangle (mesh tool) contacts; their
+//! kinematics come from [`geometry`].
 
 pub mod batch;
+pub mod geometry;
 pub mod hertz_mindlin;
 pub mod jkr;
 pub mod rolling;
@@ -13,12 +15,12 @@ use serde::{Deserialize, Serialize};
 use crate::material::{CohesionModel, PairParameters, RollingModel};
 use hertz_mindlin::{hertz_normal, mindlin_tangential, rotate_into_plane, NormalForce};
 
-/// What a contact is between. Kept in the contact list so meshes and clumps can join.
+/// What a contact is between.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum ContactKind {
     SphereSphere,
     SphereWall,
-    /// Reserved for triangle-mesh tools (next issue).
+    /// A sphere on a triangle of a mesh tool (the tool keeps these contacts).
     SphereTriangle,
 }
 
