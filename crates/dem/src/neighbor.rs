@@ -117,10 +117,17 @@ impl Adjacency {
 
     /// Build the j side for `pairs` (the current list) if a rebuild left it out.
     pub fn ensure_j_side(&mut self, pairs: &[PairEntry]) {
+        self.ensure_j_side_chunked(pairs, J_SIDE_CHUNK);
+    }
+
+    /// [`Adjacency::ensure_j_side`] with `chunk_len` pairs per task of the first
+    /// pass (the result does not depend on it; tests pass small chunks).
+    fn ensure_j_side_chunked(&mut self, pairs: &[PairEntry], chunk_len: usize) {
         if self.j_built {
             return;
         }
         build_j_side(
+            chunk_len,
             &self.i_run,
             pairs,
             &mut self.buffered_of_chunk,
@@ -834,9 +841,8 @@ pub const J_FROM_PREVIOUS: usize = 1;
 /// [`j_share_route`]: the j-ordered buffer (`j_slot`).
 pub const J_BUFFERED: usize = 2;
 
-/// Pairs per task of the j side's first pass (small in tests, so that the
-/// neighbour tests' lists span many chunks).
-const J_SIDE_CHUNK: usize = if cfg!(test) { 1 << 8 } else { 1 << 14 };
+/// Pairs per task of the j side's first pass.
+const J_SIDE_CHUNK: usize = 1 << 14;
 
 /// `j_slot` of a pair that is not buffered (it has no j-side slot).
 pub const NO_SLOT: u32 = u32::MAX;
@@ -852,6 +858,7 @@ pub const NO_SLOT: u32 = u32::MAX;
 /// counting sort by j follows.
 #[allow(clippy::too_many_arguments)]
 fn build_j_side(
+    chunk_len: usize,
     i_run: &[[u32; 2]],
     pairs: &[PairEntry],
     buffered_of_chunk: &mut Vec<Vec<(u32, u32, u32)>>,
@@ -868,15 +875,15 @@ fn build_j_side(
     // slots); the chunks' finds are then put in visiting order, so the result
     // does not depend on the thread count
     overwritten(j_slot, pairs.len());
-    buffered_of_chunk.resize_with(pairs.len().div_ceil(J_SIDE_CHUNK), Vec::new);
+    buffered_of_chunk.resize_with(pairs.len().div_ceil(chunk_len), Vec::new);
     pairs
-        .par_chunks(J_SIDE_CHUNK)
-        .zip(j_slot.par_chunks_mut(J_SIDE_CHUNK))
+        .par_chunks(chunk_len)
+        .zip(j_slot.par_chunks_mut(chunk_len))
         .zip(buffered_of_chunk.par_iter_mut())
         .enumerate()
         .for_each(|(c, ((chunk, slots), out))| {
             out.clear();
-            let base = c * J_SIDE_CHUNK;
+            let base = c * chunk_len;
             for (k, (e, slot)) in (base..).zip(chunk.iter().zip(slots)) {
                 *slot = NO_SLOT;
                 if j_share_route(e.i as usize, e.j as usize, shift) == J_BUFFERED {
@@ -1252,7 +1259,15 @@ mod tests {
     ) -> [usize; 3] {
         // a rebuild leaves the j side to the contact stage
         let mut adj = adj.clone();
+        let mut small_chunks = adj.clone();
         adj.ensure_j_side(&list.pairs);
+        // the first pass in many small chunks gives the same j side
+        small_chunks.ensure_j_side_chunked(&list.pairs, 1 << 8);
+        assert_eq!(
+            (&small_chunks.j_start, &small_chunks.j_entries),
+            (&adj.j_start, &adj.j_entries)
+        );
+        assert_eq!(small_chunks.j_slot, adj.j_slot);
         let n = p.len();
         let mut want = Vec::new();
         for a in 0..n {

@@ -1,8 +1,8 @@
 //! The clumps' free-rotor drift and ω from L, four clumps at a time.
 //!
 //! [`crate::clump::free_rotation`] is a chain of five dependent sub-rotations
-//! per clump, so one clump at a time leaves the core waiting on latencies (about
-//! 120 ns per clump and step, most of the clump stage). Here four clumps go
+//! per clump, so one clump at a time leaves the core waiting on latencies for
+//! most of the clump stage. Here four clumps go
 //! through the chain side by side, one per vector lane: every lane performs
 //! exactly the scalar code's operations in its order (glam's quaternion–vector
 //! product and normalisation written out, selects for the skipped zero-angle

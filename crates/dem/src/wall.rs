@@ -1,5 +1,6 @@
 //! Analytic walls: infinite planes (and boxes made of them), each with its own
-//! material and an optional constant velocity. Triangle meshes come next issue.
+//! material and an optional constant velocity. Triangle-mesh tools are in
+//! [`crate::tool`].
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
