@@ -32,7 +32,7 @@ use crate::material::MaterialTable;
 use crate::particles::{ParticleStore, SphereSpec};
 use crate::rotor4;
 
-pub use crate::particles::NO_CLUMP;
+pub(crate) use crate::particles::NO_CLUMP;
 
 /// One clump as the user places it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -152,20 +152,20 @@ impl ClumpBodies {
 /// World angular velocity of a body with principal moments `inertia` (body
 /// frame), orientation `q` (body → world) and world angular momentum `l`.
 #[inline]
-pub fn angular_velocity(q: DQuat, l_world: DVec3, inertia: DVec3) -> DVec3 {
+pub(crate) fn angular_velocity(q: DQuat, l_world: DVec3, inertia: DVec3) -> DVec3 {
     q * ((q.inverse() * l_world) / inertia)
 }
 
 /// World angular momentum from a world angular velocity.
 #[inline]
-pub fn angular_momentum(q: DQuat, omega_world: DVec3, inertia: DVec3) -> DVec3 {
+pub(crate) fn angular_momentum(q: DQuat, omega_world: DVec3, inertia: DVec3) -> DVec3 {
     q * ((q.inverse() * omega_world) * inertia)
 }
 
 /// Orientation after a torque-free drift of `dt` with world angular momentum
 /// `l_world` held fixed (symmetric splitting of the free rotor, see module doc).
 #[inline]
-pub fn free_rotation(q: DQuat, l_world: DVec3, inertia: DVec3, dt: f64) -> DQuat {
+pub(crate) fn free_rotation(q: DQuat, l_world: DVec3, inertia: DVec3, dt: f64) -> DQuat {
     let (mut w, mut x, mut y, mut z) = (q.w, q.x, q.y, q.z);
     let lb = q.inverse() * l_world;
     let mut l = [lb.x, lb.y, lb.z];

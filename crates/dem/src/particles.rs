@@ -11,7 +11,7 @@ use crate::error::{DemError, Result};
 use crate::material::MaterialTable;
 
 /// Marks a sphere that is its own body (not a clump member).
-pub const NO_CLUMP: u32 = u32::MAX;
+pub(crate) const NO_CLUMP: u32 = u32::MAX;
 
 /// One sphere as the user specifies it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,7 +63,7 @@ pub(crate) fn check_body_state(
 
 /// Reusable buffers of [`ParticleStore::permute`].
 #[derive(Clone, Debug, Default)]
-pub struct PermuteScratch {
+pub(crate) struct PermuteScratch {
     u32s: Vec<u32>,
     u16s: Vec<u16>,
     f64s: Vec<f64>,
@@ -171,7 +171,7 @@ impl ParticleStore {
 
     /// Reorder all arrays by `order` (new index k takes old index order[k]);
     /// `scratch` keeps its capacity, so repeated sorts do not allocate.
-    pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
+    pub(crate) fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
         fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
             assert_eq!(v.len(), order.len());
             tmp.clear();

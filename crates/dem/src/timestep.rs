@@ -6,7 +6,7 @@ use crate::material::MaterialTable;
 use crate::particles::ParticleStore;
 
 /// T_R = πR√(ρ/G)/(0.1631ν + 0.8766) for one sphere.
-pub fn rayleigh_time_sphere_s(
+pub(crate) fn rayleigh_time_sphere_s(
     radius_m: f64,
     density_kg_per_m3: f64,
     shear_modulus_pa: f64,

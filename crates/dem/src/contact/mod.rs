@@ -4,7 +4,7 @@
 //! kinematics come from [`geometry`].
 
 pub mod batch;
-pub mod geometry;
+pub(crate) mod geometry;
 pub mod hertz_mindlin;
 pub mod jkr;
 pub mod rolling;

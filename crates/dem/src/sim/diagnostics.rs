@@ -64,7 +64,7 @@ impl Simulation {
     }
 
     /// Hertz elastic energy stored in the touching contacts, J (8/15 E*√R* δ^{5/2}).
-    pub fn elastic_energy_j(&self) -> f64 {
+    pub(crate) fn elastic_energy_j(&self) -> f64 {
         let p = &self.particles;
         let mut e = 0.0;
         for c in &self.contacts.pairs {
@@ -115,7 +115,7 @@ impl Simulation {
     }
 
     /// Total linear momentum of all bodies, kg·m/s (fixed summation order).
-    pub fn momentum_kg_m_per_s(&self) -> DVec3 {
+    pub(crate) fn momentum_kg_m_per_s(&self) -> DVec3 {
         let p = &self.particles;
         let mut total = DVec3::ZERO;
         for k in 0..p.len() {
@@ -130,7 +130,7 @@ impl Simulation {
     }
 
     /// Total mass of all bodies, kg.
-    pub fn total_mass_kg(&self) -> f64 {
+    pub(crate) fn total_mass_kg(&self) -> f64 {
         let p = &self.particles;
         (0..p.len())
             .filter(|&k| p.clump[k] == NO_CLUMP)

@@ -142,7 +142,7 @@ pub struct Simulation {
 }
 
 /// Largest overlap allowed at set-up and before a run warns, as a fraction of the radius.
-pub const OVERLAP_LIMIT_FRACTION: f64 = 0.05;
+pub(crate) const OVERLAP_LIMIT_FRACTION: f64 = 0.05;
 
 impl Simulation {
     /// Validate the input, choose and check the time step, build the contact list

@@ -15,7 +15,7 @@ impl Simulation {
     pub(super) fn neighbor_stage(&mut self, max_disp2_m2: f64) {
         let half_skin = 0.5 * self.config.skin_m;
         if max_disp2_m2 > half_skin * half_skin {
-            self.rebuild_neighbors(false);
+            self.rebuild_neighbors();
             if !self.overlap_warned {
                 if let Some((a, b, frac)) = self.worst_pair_overlap() {
                     if frac > OVERLAP_LIMIT_FRACTION {
@@ -29,24 +29,34 @@ impl Simulation {
                 }
             }
         }
-        tool::scan_tools(
+        tool::rescan_moved_tools(
             &mut self.tools,
             &self.particles,
             self.config.skin_m,
             self.extra_m,
-            false,
         );
     }
 
-    /// Rebuild the contact list (re-sorting the store by cell when `force_sort`
-    /// or when the re-sort interval is due), the rebuild reference positions,
-    /// the clumps' member lists and every tool's candidates.
-    pub(super) fn rebuild_neighbors(&mut self, force_sort: bool) {
-        let sort = force_sort
-            || (self.config.sort_every_rebuilds > 0
-                && self
-                    .rebuilds
-                    .is_multiple_of(self.config.sort_every_rebuilds as u64));
+    /// Rebuild the contact list, re-sorting the store by cell when the
+    /// re-sort interval is due (see [`Simulation::rebuild_neighbors_with`]).
+    pub(super) fn rebuild_neighbors(&mut self) {
+        let sort = self.config.sort_every_rebuilds > 0
+            && self
+                .rebuilds
+                .is_multiple_of(self.config.sort_every_rebuilds as u64);
+        self.rebuild_neighbors_with(sort);
+    }
+
+    /// Rebuild the contact list and re-sort the store by cell (set-up does,
+    /// so that the first steps run on a sorted store).
+    pub(super) fn rebuild_neighbors_and_sort(&mut self) {
+        self.rebuild_neighbors_with(true);
+    }
+
+    /// Rebuild the contact list (re-sorting the store by cell with `sort`),
+    /// the rebuild reference positions, the clumps' member lists and every
+    /// tool's candidates.
+    fn rebuild_neighbors_with(&mut self, sort: bool) {
         let rolling = self.config.uses_rolling_springs();
         neighbor::rebuild(
             &mut self.particles,
@@ -71,12 +81,11 @@ impl Simulation {
             self.clumps
                 .refresh_members(&self.particles.clump, &self.particles.id);
         }
-        tool::scan_tools(
+        tool::rescan_all_tools(
             &mut self.tools,
             &self.particles,
             self.config.skin_m,
             self.extra_m,
-            true,
         );
         // (the j side is sized by the contact stage, which builds it)
         self.contact_buffers.fit_walls(self.contacts.walls.len());

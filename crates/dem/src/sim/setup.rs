@@ -233,7 +233,7 @@ pub(super) fn build(
     // room for a dense packing (about 3.5 candidates per sphere in a half list)
     neighbor::reserve(&mut sim.contacts, &mut sim.scratch, 5 * n + 1024, n + 64);
     sim.adjacency.reserve(n, 5 * n + 1024);
-    sim.rebuild_neighbors(true);
+    sim.rebuild_neighbors_and_sort();
     if let Some((a, b, frac)) = sim.worst_pair_overlap() {
         if frac > start_limit {
             return Err(DemError::invalid(

@@ -64,7 +64,7 @@ fn tangential_history_survives_rebuild_and_resort() {
         "the shear must have loaded the spring"
     );
     // a rebuild with a re-sort changes the index order of the store here
-    sim.rebuild_neighbors(true);
+    sim.rebuild_neighbors_and_sort();
     assert_eq!(history_of(&sim, 0, 1), before);
     // and the contact continues exactly as without the rebuild
     let mut reference = sheared_pair();
@@ -212,7 +212,7 @@ fn unsorted_store_gives_the_same_bits_on_any_thread_count() {
         });
         sim.particles
             .permute(&order, &mut crate::particles::PermuteScratch::default());
-        sim.rebuild_neighbors(false);
+        sim.rebuild_neighbors();
         sim
     };
     let run = |threads: usize, reverse_blocks: bool| {

@@ -41,11 +41,12 @@ use crate::wall::Wall;
 
 use contact_pass::CandidateSlot;
 pub(crate) use contact_pass::{clear_tool_buffers, tool_contacts, ToolBuffers};
-pub use motion::{Axis, MotionSegment, Pose, ScheduleProgress, SegmentEnd};
+pub(crate) use motion::ScheduleProgress;
+pub use motion::{Axis, MotionSegment, Pose, SegmentEnd};
 
 /// Most contacts one sphere can have with one tool in a step (a sphere in a
 /// concave corner of three faces has three; more means a degenerate mesh).
-pub const MAX_CONTACTS_PER_SPHERE: usize = 8;
+pub(crate) const MAX_CONTACTS_PER_SPHERE: usize = 8;
 
 /// What the user gives for one tool.
 #[derive(Clone, Debug)]
@@ -71,7 +72,7 @@ pub struct ToolLoad {
 
 /// One carried-over contact history entry.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct ToolHistory {
+pub(crate) struct ToolHistory {
     pub particle_id: u32,
     pub key: u32,
     pub history: StoredHistory,
@@ -91,7 +92,7 @@ pub struct Tool {
     pub pose: Pose,
     pub reference_point_local_m: DVec3,
     pub segments: Vec<MotionSegment>,
-    pub progress: ScheduleProgress,
+    pub(crate) progress: ScheduleProgress,
     /// Velocity of the reference point and angular velocity now, world frame.
     pub linear_velocity_m_per_s: DVec3,
     pub angular_velocity_rad_per_s: DVec3,
@@ -99,7 +100,7 @@ pub struct Tool {
     pub load: ToolLoad,
     pub part_loads: Vec<ToolLoad>,
     /// History of the contacts of the last step, sorted by (particle id, key).
-    pub history: Vec<ToolHistory>,
+    pub(crate) history: Vec<ToolHistory>,
     /// Pose at the last candidate scan (the rescan criterion).
     pub(crate) scan_pose: Pose,
     /// Candidate particle indices (valid until the next store permutation).
@@ -175,7 +176,7 @@ impl Tool {
         tool.refresh_velocity();
         Ok(tool)
     }
-    pub fn collider(&self) -> &MeshCollider {
+    pub(crate) fn collider(&self) -> &MeshCollider {
         &self.collider
     }
     /// The mesh in its local frame.
@@ -183,11 +184,11 @@ impl Tool {
         self.collider.mesh()
     }
     /// Reference point in the world frame now, m.
-    pub fn reference_point_m(&self) -> DVec3 {
+    pub(crate) fn reference_point_m(&self) -> DVec3 {
         self.pose.to_world(self.reference_point_local_m)
     }
     /// Names of the mesh parts (the order of [`Tool::part_loads`]).
-    pub fn part_names(&self) -> &[String] {
+    pub(crate) fn part_names(&self) -> &[String] {
         self.mesh().part_names()
     }
     /// Whether the schedule has run out (the tool stands still).
@@ -257,7 +258,7 @@ mod collider_as_mesh {
 }
 
 /// World bounding box of `mesh` at `pose`.
-pub fn bounds_at(mesh: &TriangleMesh, pose: &Pose) -> (DVec3, DVec3) {
+pub(crate) fn bounds_at(mesh: &TriangleMesh, pose: &Pose) -> (DVec3, DVec3) {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     for v in mesh.vertices() {
@@ -299,20 +300,37 @@ pub(crate) fn check_tool_in_domain(tool: &Tool, walls: &[Wall]) -> Result<()> {
 }
 
 /// Rescan the candidates of every tool that moved more than a skin since its
-/// last scan (`all`: every tool, after a neighbour rebuild). `extra_m` is the
-/// neighbour reach beyond touching (skin + widest cohesive reach).
-pub(crate) fn scan_tools(
+/// last scan. `extra_m` is the neighbour reach beyond touching (skin + widest
+/// cohesive reach).
+pub(crate) fn rescan_moved_tools(
     tools: &mut [Tool],
     particles: &ParticleStore,
     skin_m: f64,
     extra_m: f64,
-    all: bool,
 ) {
-    // one more skin for the particles' own motion between scans (see the module doc)
-    let margin = extra_m + skin_m;
     for t in tools {
-        if all || t.needs_rescan(skin_m) {
-            t.scan(particles, margin);
+        if t.needs_rescan(skin_m) {
+            t.scan(particles, scan_margin_m(skin_m, extra_m));
         }
     }
+}
+
+/// Rescan the candidates of every tool (after a neighbour rebuild, which may
+/// have re-sorted the store).
+pub(crate) fn rescan_all_tools(
+    tools: &mut [Tool],
+    particles: &ParticleStore,
+    skin_m: f64,
+    extra_m: f64,
+) {
+    for t in tools {
+        t.scan(particles, scan_margin_m(skin_m, extra_m));
+    }
+}
+
+/// How far beyond a sphere's radius a candidate may lie from a tool's box:
+/// the neighbour reach plus one more skin for the particles' own motion
+/// between scans (see the module doc).
+fn scan_margin_m(skin_m: f64, extra_m: f64) -> f64 {
+    extra_m + skin_m
 }

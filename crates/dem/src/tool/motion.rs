@@ -97,7 +97,7 @@ impl Pose {
 
 /// Where the schedule stands.
 #[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
-pub struct ScheduleProgress {
+pub(crate) struct ScheduleProgress {
     /// Index of the running segment (= segment count when finished).
     pub segment: usize,
     /// Time spent in the running segment, s.
@@ -188,7 +188,7 @@ impl Tool {
         })
     }
     /// The end pose of every segment (and the start pose), for domain checks.
-    pub fn waypoints(&self) -> Vec<Pose> {
+    pub(crate) fn waypoints(&self) -> Vec<Pose> {
         std::iter::once(self.pose)
             .chain(self.rest_of_schedule().map(|(_, pose)| pose))
             .collect()
