@@ -5,12 +5,12 @@
 //! [`sim`]; contact laws are pure functions in [`contact`]; the verification
 //! suite that `soilbin verify` and the tests both run is [`verify`].
 
-pub mod awake;
+mod awake;
 pub mod checkpoint;
 pub mod clump;
 pub mod contact;
 pub mod data_file;
-pub mod error;
+mod error;
 pub mod insert;
 pub mod material;
 pub mod neighbor;
@@ -26,7 +26,7 @@ pub mod verify;
 pub mod wall;
 
 pub use awake::with_workers_awake;
-pub use contact::{ContactKind, ContactModels};
+pub use contact::ContactModels;
 pub use error::{DemError, Result};
 pub use material::{CohesionModel, Interaction, Material, MaterialTable, RollingModel};
 pub use particles::SphereSpec;

@@ -13,7 +13,7 @@ use crate::error::{DemError, Result};
 use crate::sim::Simulation;
 
 /// Write one frame as ASCII VTU (portable; no compression dependency).
-pub fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
+fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
     let p = &sim.particles;
     let n = p.len();
     let mut s = String::with_capacity(200 * n + 2000);

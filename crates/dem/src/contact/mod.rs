@@ -1,6 +1,6 @@
 //! Contact laws as pure functions: kinematics of one contact + mixed pair
 //! parameters + history → forces, torques and new history. The same law serves
-//! sphere–sphere and sphere–wall contacts (and later sphere–triangle).
+//! sphere–sphere, sphere–wall and sphere–triangle (tool mesh) contacts.
 
 pub mod batch;
 pub mod hertz_mindlin;
@@ -12,15 +12,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::material::{CohesionModel, PairParameters, RollingModel};
 use hertz_mindlin::{hertz_normal, mindlin_tangential, rotate_into_plane, NormalForce};
-
-/// What a contact is between. Kept in the contact list so meshes and clumps can join.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum ContactKind {
-    SphereSphere,
-    SphereWall,
-    /// Reserved for triangle-mesh tools (next issue).
-    SphereTriangle,
-}
 
 /// The models in force for a whole simulation.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]

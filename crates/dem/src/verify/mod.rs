@@ -1,7 +1,8 @@
 //! The verification suite: closed-form benchmarks run through the real engine
-//! (Chung & Ooi 2011 tests 1–8, restitution sweep, JKR curve, incline, rolling
-//! resistance, energy, statics, determinism). `soilbin verify` prints these rows
-//! and the tests assert them, so both run the same code.
+//! (Chung & Ooi 2011 tests 1–8, restitution sweeps, JKR curve, incline, rolling
+//! resistance, energy, statics, determinism, triangle-mesh tools, clumps).
+//! `soilbin verify` prints these rows and the tests assert them, so both run
+//! the same code.
 
 mod bulk;
 mod clump;
@@ -30,7 +31,7 @@ pub struct Check {
 }
 
 impl Check {
-    pub fn rel(
+    pub(crate) fn rel(
         name: &str,
         quantity: &str,
         unit: &str,
@@ -41,7 +42,7 @@ impl Check {
         Self::make(name, quantity, unit, expected, measured, tolerance, "rel")
     }
 
-    pub fn abs(
+    pub(crate) fn abs(
         name: &str,
         quantity: &str,
         unit: &str,
@@ -85,13 +86,13 @@ impl Check {
 }
 
 /// A named group of checks.
-pub struct Group {
-    pub name: &'static str,
-    pub run: fn() -> Vec<Check>,
+struct Group {
+    name: &'static str,
+    run: fn() -> Vec<Check>,
 }
 
 /// Every group, in report order.
-pub const GROUPS: &[Group] = &[
+const GROUPS: &[Group] = &[
     Group {
         name: "chung_ooi_1",
         run: impact::chung_ooi_1,
