@@ -2,11 +2,9 @@
 //!
 //! A step has about a dozen parallel regions separated by short serial parts.
 //! A rayon worker that finds no work spins briefly, then sleeps, and the next
-//! region must wake it again. On the 2-vCPU development VM that wake-up costs
-//! tens of microseconds (the idle vCPU has halted). In a rayon probe (docs/dem.md,
-//! session 5) a region that took 23 µs on one thread took 36 µs on two, and
-//! 14 µs with the other worker spinning; after 1 ms of serial work, 175 µs on
-//! one thread, 193 µs on two, 109 µs spinning. MPI codes do not pay this: their
+//! region must wake it again. On a virtual machine whose idle vCPU has halted,
+//! that wake-up can cost as much as a short region itself, so a second thread
+//! makes such a region slower, not faster. MPI codes do not pay this: their
 //! ranks busy-poll.
 //! [`with_workers_awake`] does the same for the other workers of the pool: each
 //! runs a loop that executes any pending job of the pool (`rayon::yield_now`)
@@ -43,8 +41,7 @@ pub fn with_workers_awake<R>(f: impl FnOnce() -> R) -> R {
         return f();
     };
     // with more threads than cores, a spinning worker would take a core from
-    // one with work (3 threads on the 2-vCPU VM:
-    // the 20k settle took 23.8 s against 6.6 s on two)
+    // one with work, and the run gets several times slower
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
     if rayon::current_num_threads() < 2 || rayon::current_num_threads() > cores {
         return f();

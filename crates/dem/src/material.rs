@@ -302,7 +302,8 @@ mod tests {
     fn identical_spheres_mix_to_the_textbook_effective_moduli() {
         let m = Material::from_shear_modulus("s", 2050.0, 1e6, 0.3);
         let p = mix(&m, &m, &Interaction::default());
-        // Peers README: E* = 1.4286e6 Pa, G* = 2.941e5 Pa for G = 1e6, ν = 0.3.
+        // E = 2G(1 + ν) = 2.6e6 Pa: E* = E / (2(1 − ν²)) = 1.4286e6 Pa and
+        // G* = G / (2(2 − ν)) = 2.941e5 Pa for G = 1e6 Pa, ν = 0.3
         assert!((p.effective_modulus_pa - 2.6e6 / (2.0 * (1.0 - 0.09))).abs() < 1e-6);
         assert!((p.effective_shear_modulus_pa - 1e6 / (2.0 * 1.7)).abs() < 1e-6);
     }

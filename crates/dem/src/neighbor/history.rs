@@ -61,7 +61,7 @@ pub(super) struct OldHistory<'a> {
 /// (tangential spring, touched flag, rolling spring) of a new contact from
 /// source `src` of the old arrays `h`, `r`: only an active history is carried.
 /// Fields, not a `StoredHistory`: copying the struct's padding through the
-/// stack cost a store-forwarding stall per contact.
+/// stack costs a store-forwarding stall per contact.
 #[inline]
 fn carried(src: u32, h: &[StoredHistory], r: &[DVec3], rolling: bool) -> (DVec3, bool, DVec3) {
     if src == NO_SOURCE {

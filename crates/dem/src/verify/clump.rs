@@ -1,10 +1,10 @@
-//! Clump checks through the engine (dem-reference.md §5.2 items 7–8): a
-//! torque-free asymmetric clump conserves angular momentum and kinetic energy,
-//! a symmetric one precesses at Euler's rates; clump inertia against an
-//! independent column integration; a two-sphere clump dropped axis-vertical on
-//! a wall and on a mesh plate rebounds with the input restitution and does not
-//! spin; a thrown clump (friction, rolling friction, several members touching)
-//! moves the same on a mesh plate as on the plane; checkpoint/restart and thread-count determinism of a scene with
+//! Clump checks through the engine: a torque-free asymmetric clump conserves
+//! angular momentum and kinetic energy, a symmetric one precesses at Euler's
+//! rates; clump inertia against an independent column integration; a two-sphere
+//! clump dropped axis-vertical on a wall and on a mesh plate rebounds with the
+//! input restitution and does not spin; a thrown clump (friction, rolling
+//! friction, several members touching) moves the same on a mesh plate as on the
+//! plane; checkpoint/restart and thread-count determinism of a scene with
 //! clumps and a tool moving mid-schedule.
 
 use glam::{DMat3, DQuat, DVec3};

@@ -1,7 +1,7 @@
 //! Binary impacts: Chung & Ooi (2011) tests 1–8 and the restitution sweeps,
 //! each a two-body run through the full engine (neighbour list, contact
 //! kernel, gather, integrator) compared with Hertz theory or rigid-body
-//! impulse formulas (dem-reference.md §5.1).
+//! impulse formulas.
 
 use glam::DVec3;
 
