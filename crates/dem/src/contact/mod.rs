@@ -15,15 +15,6 @@ use serde::{Deserialize, Serialize};
 use crate::material::{CohesionModel, PairParameters, RollingModel};
 use hertz_mindlin::{hertz_normal, mindlin_tangential, rotate_into_plane, NormalForce};
 
-/// What a contact is between.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub enum ContactKind {
-    SphereSphere,
-    SphereWall,
-    /// A sphere on a triangle of a mesh tool (the tool keeps these contacts).
-    SphereTriangle,
-}
-
 /// The models in force for a whole simulation.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
 pub struct ContactModels {
