@@ -16,6 +16,7 @@ use super::pairs::{BlockOutputs, BlockTask, PairStage};
 ///
 /// # Safety
 /// The block contract of [`PairStage`]: the caller is the task of i's block.
+#[inline]
 pub(super) unsafe fn scalar_particle(s: &PairStage, i: usize) -> (DVec3, DVec3, f64) {
     let mut force = s.weight(i);
     let mut torque = DVec3::ZERO;
