@@ -10,11 +10,20 @@
 //! The definitions, thresholds and their reasons are in `docs/tillage.md`
 //! ("Measurements").
 
+pub mod bulk;
 pub mod force;
+pub mod looseness;
+pub mod surface;
 
 use thiserror::Error;
 
+pub use bulk::{solid_fraction, solid_volume_in_box, ControlBox};
 pub use force::{ForceSample, ForceSeries, PartStats, Stats, SteadyForces, SteadyRule};
+pub use looseness::{looseness_from_bulk_pct, looseness_pct, SectionMeasure, Sections};
+pub use surface::{
+    furrow_width_m, heave_area_m2, max_heave_m, sink_area_m2, surface_profile, Section,
+    SurfaceProfile,
+};
 
 /// Why a measurement could not be taken.
 #[derive(Debug, Error)]
