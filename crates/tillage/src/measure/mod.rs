@@ -11,19 +11,25 @@
 //! ("Measurements").
 
 pub mod bulk;
+pub mod disturbance;
 pub mod force;
 pub mod looseness;
 pub mod surface;
+pub mod velocity;
 
 use thiserror::Error;
 
 pub use bulk::{solid_fraction, solid_volume_in_box, ControlBox};
+pub use disturbance::{
+    disturbed_mask, disturbed_region, DisturbanceGrid, DisturbedRegion, Threshold,
+};
 pub use force::{ForceSample, ForceSeries, PartStats, Stats, SteadyForces, SteadyRule};
 pub use looseness::{looseness_from_bulk_pct, looseness_pct, SectionMeasure, Sections};
 pub use surface::{
     furrow_width_m, heave_area_m2, max_heave_m, sink_area_m2, surface_profile, Section,
     SurfaceProfile,
 };
+pub use velocity::{velocity_slice, SlicePlane, SliceSpec, VelocitySlice};
 
 /// Why a measurement could not be taken.
 #[derive(Debug, Error)]
