@@ -14,6 +14,7 @@ pub mod bulk;
 pub mod disturbance;
 pub mod force;
 pub mod looseness;
+pub mod plot;
 pub mod surface;
 pub mod velocity;
 
@@ -25,6 +26,7 @@ pub use disturbance::{
 };
 pub use force::{ForceSample, ForceSeries, PartStats, Stats, SteadyForces, SteadyRule};
 pub use looseness::{looseness_from_bulk_pct, looseness_pct, SectionMeasure, Sections};
+pub use plot::{plot_forces, plot_section, plot_velocity};
 pub use surface::{
     furrow_width_m, heave_area_m2, max_heave_m, sink_area_m2, surface_profile, Section,
     SurfaceProfile,
