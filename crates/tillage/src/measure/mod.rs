@@ -15,6 +15,7 @@ pub mod disturbance;
 pub mod force;
 pub mod looseness;
 pub mod plot;
+pub mod summary;
 pub mod surface;
 pub mod velocity;
 
@@ -27,6 +28,7 @@ pub use disturbance::{
 pub use force::{ForceSample, ForceSeries, PartStats, Stats, SteadyForces, SteadyRule};
 pub use looseness::{looseness_from_bulk_pct, looseness_pct, SectionMeasure, Sections};
 pub use plot::{plot_forces, plot_section, plot_velocity};
+pub use summary::{ModelFrame, RunInfo, SteadyWindow, Summary, TineSummary};
 pub use surface::{
     furrow_width_m, heave_area_m2, max_heave_m, sink_area_m2, surface_profile, Section,
     SurfaceProfile,
