@@ -505,6 +505,78 @@ mod tests {
     use super::*;
 
     #[test]
+    fn every_figure_writes_a_png_and_an_svg() {
+        use crate::measure::disturbance::{disturbed_region, DisturbanceGrid};
+        use crate::measure::force::{ForceSample, SteadyRule};
+        use crate::measure::surface::surface_profile;
+        use crate::measure::surface::tests::{lattice, section, R};
+        use crate::measure::velocity::{velocity_slice, SlicePlane, SliceSpec};
+        use glam::DVec3;
+
+        let dir = std::env::temp_dir().join(format!("tillage-plot-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut fs = ForceSeries::new(vec!["a".into(), "b".into()]).unwrap();
+        for k in 0..100 {
+            let d = ForceSample {
+                draft_n: (k as f64).min(50.0),
+                ..Default::default()
+            };
+            fs.push(k as f64 * 0.01, &[d, d]).unwrap();
+        }
+        let steady = fs
+            .steady(&SteadyRule {
+                penetration_end_s: 0.505,
+                lag_s: 0.1,
+                end_margin_s: 0.05,
+                min_duration_s: 0.2,
+                min_samples: 10,
+                max_drift_fraction: None,
+            })
+            .unwrap();
+        let p = lattice(10, 20, 5);
+        let r = vec![R; p.len()];
+        let prof = surface_profile(&p, &r, &section(20)).unwrap();
+        let moved: Vec<bool> = p.iter().map(|q| q.y < 0.05).collect();
+        let grid = DisturbanceGrid {
+            x_min_m: 0.0,
+            x_max_m: 1.0,
+            cell_m: 2.0 * R,
+            min_fraction: 0.5,
+            surface_z_m: 10.0 * R,
+        };
+        let region = disturbed_region(&p, &moved, &grid).unwrap();
+        let v = vec![DVec3::new(0.5, 0.0, 0.2); p.len()];
+        let slice = velocity_slice(
+            &p,
+            &v,
+            &SliceSpec {
+                plane: SlicePlane::Cross { x_m: 0.05 },
+                half_thickness_m: 0.02,
+                u_range_m: (0.0, 0.2),
+                v_range_m: (0.0, 0.05),
+                cell_m: 0.01,
+            },
+        )
+        .unwrap();
+        let mut files = plot_forces(&fs, Some(&steady), "forces", &dir, "f").unwrap();
+        files.extend(plot_section(&prof, &prof, Some(&region), "section", &dir, "s").unwrap());
+        files.extend(plot_velocity(&slice, "velocity", &dir, "v").unwrap());
+        assert_eq!(files.len(), 6);
+        for f in &files {
+            let bytes = std::fs::read(f).unwrap();
+            match f.extension().and_then(|e| e.to_str()) {
+                Some("png") => assert_eq!(&bytes[..4], b"\x89PNG", "{}", f.display()),
+                _ => assert!(
+                    String::from_utf8_lossy(&bytes).contains("<svg"),
+                    "{}",
+                    f.display()
+                ),
+            }
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn colour_map_runs_dark_to_light() {
         let lum = |c: RGBColor| 0.3 * c.0 as f64 + 0.59 * c.1 as f64 + 0.11 * c.2 as f64;
         let mut last = -1.0;
