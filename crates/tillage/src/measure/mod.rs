@@ -30,7 +30,7 @@ pub use looseness::{looseness_from_bulk_pct, looseness_pct, SectionMeasure, Sect
 pub use plot::{plot_forces, plot_section, plot_velocity};
 pub use summary::{ModelFrame, RunInfo, SteadyWindow, Summary, TineSummary};
 pub use surface::{
-    furrow_width_m, heave_area_m2, max_heave_m, sink_area_m2, surface_profile, Section,
+    at_rest, furrow_width_m, heave_area_m2, max_heave_m, sink_area_m2, surface_profile, Section,
     SurfaceProfile,
 };
 pub use velocity::{velocity_slice, SlicePlane, SliceSpec, VelocitySlice};

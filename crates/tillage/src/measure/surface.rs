@@ -141,6 +141,36 @@ pub fn surface_profile(
     })
 }
 
+/// The particles slower than `max_speed_m_per_s`, with their radii: the bed
+/// to read the after profile from, since the paper counts heave once a soil
+/// element's velocity has come to zero (a grain still in flight is not yet
+/// part of the surface).
+pub fn at_rest(
+    positions: &[DVec3],
+    velocities: &[DVec3],
+    radii: &[f64],
+    max_speed_m_per_s: f64,
+) -> Result<(Vec<DVec3>, Vec<f64>), MeasureError> {
+    if positions.len() != velocities.len() || positions.len() != radii.len() {
+        return Err(invalid(format!(
+            "{} positions, {} velocities and {} radii",
+            positions.len(),
+            velocities.len(),
+            radii.len()
+        )));
+    }
+    if max_speed_m_per_s.is_nan() || max_speed_m_per_s <= 0.0 {
+        return Err(invalid("the at-rest speed must be > 0"));
+    }
+    Ok(positions
+        .iter()
+        .zip(velocities)
+        .zip(radii)
+        .filter(|((_, v), _)| v.length() < max_speed_m_per_s)
+        .map(|((&p, _), &r)| (p, r))
+        .unzip())
+}
+
 /// Heave area A_e: the area between the after and before surfaces where the
 /// after surface is higher, m² (bins without particles in either are skipped).
 pub fn heave_area_m2(before: &SurfaceProfile, after: &SurfaceProfile) -> Result<f64, MeasureError> {
@@ -285,6 +315,23 @@ pub(crate) mod tests {
         let b = surface_profile(&before, &vec![R; before.len()], &s).unwrap();
         let a = surface_profile(&after, &vec![R; after.len()], &s).unwrap();
         assert!((heave_area_m2(&b, &a).unwrap() - 80.0 * R * R).abs() < 1e-15);
+    }
+
+    #[test]
+    fn a_grain_in_flight_is_not_surface() {
+        let (before, mut after) = ridge_and_trench();
+        let mut v = vec![DVec3::ZERO; after.len()];
+        // A grain thrown 0.2 m above the trench at 1 m/s.
+        after.push(DVec3::new(0.1, 0.205, 0.28));
+        v.push(DVec3::new(0.0, 0.0, 1.0));
+        let s = section(30);
+        let b = surface_profile(&before, &vec![R; before.len()], &s).unwrap();
+        let (rest, radii) = at_rest(&after, &v, &vec![R; after.len()], 0.05).unwrap();
+        assert_eq!(rest.len(), after.len() - 1);
+        let a = surface_profile(&rest, &radii, &s).unwrap();
+        assert!((heave_area_m2(&b, &a).unwrap() - 80.0 * R * R).abs() < 1e-15);
+        let all = surface_profile(&after, &vec![R; after.len()], &s).unwrap();
+        assert!(heave_area_m2(&b, &all).unwrap() > 80.0 * R * R);
     }
 
     #[test]
