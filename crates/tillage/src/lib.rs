@@ -7,4 +7,6 @@
 //!
 //! SI units inside; cm and kN only at the edges (scenario files, reports).
 
+pub mod implement_tool;
+pub mod kinematics;
 pub mod tine_mesh;
