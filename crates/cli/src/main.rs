@@ -29,6 +29,8 @@ enum Command {
     Verify(commands::verify::Args),
     /// DEM throughput benchmarks on the reference cases of shared/peers.
     Bench(commands::bench::Args),
+    /// Tine meshes and the assembled implement: STL files and views.
+    Tools(commands::tools::Args),
 }
 
 fn main() {
@@ -41,6 +43,7 @@ fn main() {
         Command::Study(a) => commands::study::run(a),
         Command::Verify(a) => commands::verify::run(a),
         Command::Bench(a) => commands::bench::run(a),
+        Command::Tools(a) => commands::tools::run(a),
     };
     if let Err(e) = result {
         // One line, naming what was wrong; details of the chain follow on the same line.

@@ -10,3 +10,4 @@
 pub mod implement_tool;
 pub mod kinematics;
 pub mod tine_mesh;
+pub mod views;

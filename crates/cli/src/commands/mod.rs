@@ -6,6 +6,7 @@ pub mod optimize;
 pub mod predict;
 pub mod study;
 pub mod sweep;
+pub mod tools;
 pub mod verify;
 
 /// The version string recorded in every JSON output.
