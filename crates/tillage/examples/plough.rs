@@ -6,7 +6,7 @@
 //! the moving mesh (ParaView: open `plough.pvd`) and `plough.csv` with the
 //! force and torque on the plate over time.
 //!
-//! `cargo run --release -p dem --example plough -- [--out DIR] [--clumps N] [--every STEPS]`
+//! `cargo run --release -p tillage --example plough -- [--out DIR] [--clumps N] [--every STEPS]`
 
 use std::path::PathBuf;
 use std::time::Instant;
