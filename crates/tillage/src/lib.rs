@@ -7,4 +7,8 @@
 //!
 //! SI units inside; cm and kN only at the edges (scenario files, reports).
 
+pub mod implement_tool;
+pub mod kinematics;
 pub mod measure;
+pub mod tine_mesh;
+pub mod views;
