@@ -184,7 +184,7 @@ impl Tool {
         self.collider.mesh()
     }
     /// Reference point in the world frame now, m.
-    pub(crate) fn reference_point_m(&self) -> DVec3 {
+    pub fn reference_point_m(&self) -> DVec3 {
         self.pose.to_world(self.reference_point_local_m)
     }
     /// Names of the mesh parts (the order of [`Tool::part_loads`]).
@@ -258,7 +258,7 @@ mod collider_as_mesh {
 }
 
 /// World bounding box of `mesh` at `pose`.
-pub(crate) fn bounds_at(mesh: &TriangleMesh, pose: &Pose) -> (DVec3, DVec3) {
+pub fn bounds_at(mesh: &TriangleMesh, pose: &Pose) -> (DVec3, DVec3) {
     let mut lo = DVec3::splat(f64::INFINITY);
     let mut hi = DVec3::splat(f64::NEG_INFINITY);
     for v in mesh.vertices() {
