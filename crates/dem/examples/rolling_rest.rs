@@ -11,8 +11,16 @@
 //! damping ratio (default 0.3), `DUMP=1` lists the twelve particles with the
 //! most rotational energy at the end with their touching contacts.
 
-use dem::{settle, Interaction, Material, MaterialTable, RollingModel, SimConfig, Simulation};
+use dem::lattice::JitteredLattice;
+use dem::{Interaction, Material, MaterialTable, RollingModel, SimConfig, Simulation};
 use glam::DVec3;
+
+/// The verify piles' spheres and lattice: R = 10 mm, 21 mm spacing (1 mm gaps),
+/// ±0.2 mm jitter, 0.3 m of headroom in the box.
+const RADIUS_M: f64 = 0.01;
+const SPACING_M: f64 = 0.021;
+const JITTER_M: f64 = 2.0e-4;
+const HEADROOM_M: f64 = 0.30;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut rolling = RollingModel::ConstantTorque;
@@ -50,7 +58,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             o => return Err(format!("unknown option {o}").into()),
         }
     }
-    let data = settle::lattice(n, n, n, 20261212);
+    let data = JitteredLattice {
+        counts: [n; 3],
+        spacing_m: SPACING_M,
+        jitter_m: JITTER_M,
+        radius_m: RADIUS_M,
+        density_kg_per_m3: 2050.0,
+        headroom_m: HEADROOM_M,
+    }
+    .generate(20261212);
     let inter = Interaction {
         restitution: 0.2,
         friction: 0.5,
@@ -67,7 +83,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut walls = dem::box_walls(data.box_lo_m, data.box_hi_m, 1, true);
     if std::env::var("STAGGER").is_ok() {
         use rand::{RngExt, SeedableRng};
-        let s = settle::LATTICE_SPACING_M;
+        let s = SPACING_M;
         let mut rng = rand_pcg::Pcg64::seed_from_u64(20261212);
         spheres.clear();
         for k in 0..n {
@@ -75,24 +91,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             for j in 0..m {
                 for i in 0..m {
                     let mut c = |v: usize, sh: f64| {
-                        (v as f64 + sh) * s + rng.random_range(-settle::JITTER_M..settle::JITTER_M)
+                        (v as f64 + sh) * s + rng.random_range(-JITTER_M..JITTER_M)
                     };
                     let x = c(i, shift);
                     let y = c(j, shift);
                     let z = c(k, 0.5);
-                    spheres.push(dem::SphereSpec::at(
-                        DVec3::new(x, y, z),
-                        settle::RADIUS_M,
-                        0,
-                    ));
+                    spheres.push(dem::SphereSpec::at(DVec3::new(x, y, z), RADIUS_M, 0));
                 }
             }
         }
-        let hi = DVec3::new(
-            n as f64 * s,
-            n as f64 * s,
-            n as f64 * s + settle::TOP_MARGIN_M,
-        );
+        let hi = DVec3::new(n as f64 * s, n as f64 * s, n as f64 * s + HEADROOM_M);
         walls = dem::box_walls(DVec3::ZERO, hi, 1, true);
     }
     let cfg = SimConfig {

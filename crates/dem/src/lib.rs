@@ -12,6 +12,7 @@ pub mod contact;
 pub mod data_file;
 pub mod error;
 pub mod insert;
+pub mod lattice;
 pub mod material;
 pub mod neighbor;
 pub mod output;

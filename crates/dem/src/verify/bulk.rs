@@ -8,14 +8,38 @@ use rand::SeedableRng;
 
 use super::Check;
 use crate::checkpoint;
+use crate::lattice::JitteredLattice;
 use crate::material::{Interaction, Material, MaterialTable};
 use crate::particles::SphereSpec;
-use crate::settle;
 use crate::sim::{SimConfig, Simulation};
 use crate::wall::box_walls;
 
 /// Seed of every random set-up in this module (recorded in the check names' docs).
 pub const SEED: u64 = 20261212;
+
+/// Sphere radius of the lattice piles and the determinism case.
+const RADIUS_M: f64 = 0.01;
+/// Sphere density of the lattice piles and the determinism case.
+const DENSITY_KG_PER_M3: f64 = 2050.0;
+/// Lattice spacing: a 1 mm gap between neighbours, so nothing touches at the start.
+const SPACING_M: f64 = 0.021;
+/// Jitter half-width per coordinate, so the columns buckle instead of standing.
+const JITTER_M: f64 = 2.0e-4;
+/// Free space above the lattice inside the box.
+const HEADROOM_M: f64 = 0.30;
+
+/// An `n_side`³ jittered lattice of the spheres above (seeded with [`SEED`]).
+fn cubic_lattice(n_side: usize) -> crate::data_file::DataFile {
+    JitteredLattice {
+        counts: [n_side; 3],
+        spacing_m: SPACING_M,
+        jitter_m: JITTER_M,
+        radius_m: RADIUS_M,
+        density_kg_per_m3: DENSITY_KG_PER_M3,
+        headroom_m: HEADROOM_M,
+    }
+    .generate(SEED)
+}
 
 pub fn energy_gas() -> Vec<Check> {
     let r = 0.005;
@@ -89,7 +113,7 @@ pub fn energy_gas() -> Vec<Check> {
 }
 
 pub fn statics_pile() -> Vec<Check> {
-    let data = settle::lattice(6, 6, 6, SEED);
+    let data = cubic_lattice(6);
     let inter = Interaction {
         restitution: 0.2,
         friction: 0.5,
@@ -143,17 +167,16 @@ pub fn statics_pile() -> Vec<Check> {
 /// so the spheres drop into the pockets of the layer below (inclined contacts
 /// that need friction and rolling resistance to hold, not vertical columns).
 fn staggered_pile() -> (Vec<SphereSpec>, Vec<crate::wall::Wall>) {
-    let s = settle::LATTICE_SPACING_M;
-    let r = settle::RADIUS_M;
+    let s = SPACING_M;
+    let r = RADIUS_M;
     let mut rng = rand_pcg::Pcg64::seed_from_u64(SEED);
     let mut spheres = Vec::new();
     for k in 0..6 {
         let (n, shift) = if k % 2 == 0 { (6, 0.5) } else { (5, 1.0) };
         for j in 0..n {
             for i in 0..n {
-                let mut c = |v: usize, sh: f64| {
-                    (v as f64 + sh) * s + rng.random_range(-settle::JITTER_M..settle::JITTER_M)
-                };
+                let mut c =
+                    |v: usize, sh: f64| (v as f64 + sh) * s + rng.random_range(-JITTER_M..JITTER_M);
                 let x = c(i, shift);
                 let y = c(j, shift);
                 let z = c(k, 0.5);
@@ -161,7 +184,7 @@ fn staggered_pile() -> (Vec<SphereSpec>, Vec<crate::wall::Wall>) {
             }
         }
     }
-    let hi = DVec3::new(6.0 * s, 6.0 * s, 6.0 * s + settle::TOP_MARGIN_M);
+    let hi = DVec3::new(6.0 * s, 6.0 * s, 6.0 * s + HEADROOM_M);
     (spheres, box_walls(DVec3::ZERO, hi, 1, true))
 }
 
@@ -210,7 +233,7 @@ pub fn statics_pile_rolling() -> Vec<Check> {
         };
         let mut sim = Simulation::new(cfg, table, &spheres, walls).expect("valid pile");
         let weight: f64 = sim.particles.mass_kg.iter().sum::<f64>() * 9.81;
-        let rest = REST_KE_PER_WEIGHT_RADIUS * weight * settle::RADIUS_M;
+        let rest = REST_KE_PER_WEIGHT_RADIUS * weight * RADIUS_M;
         let mut steps = 0;
         while steps < max_steps {
             sim.run(500).expect("stable pile");
@@ -246,7 +269,7 @@ pub fn statics_pile_rolling() -> Vec<Check> {
             ),
             "1",
             0.0,
-            sim.kinetic_energy_j() / (weight * settle::RADIUS_M),
+            sim.kinetic_energy_j() / (weight * RADIUS_M),
             REST_KE_PER_WEIGHT_RADIUS,
         ));
         // guard: the staggered layers must have dropped into a pile (inclined
@@ -267,47 +290,77 @@ pub fn statics_pile_rolling() -> Vec<Check> {
 /// A small cohesive settle (4096 spheres, JKR + rolling friction) for the
 /// determinism checks.
 fn determinism_case() -> Simulation {
-    determinism_case_of(
-        settle::Variant::Coh,
-        crate::material::RollingModel::ConstantTorque,
-    )
+    determinism_case_of(Cohesion::Jkr, crate::material::RollingModel::ConstantTorque)
 }
 
-/// The same lattice with any variant: the non-cohesive ones run the batched
-/// contact kernel (EDEM and relative-spin rolling), the cohesive one the scalar law.
-fn determinism_case_of(
-    variant: settle::Variant,
-    rolling: crate::material::RollingModel,
-) -> Simulation {
-    let data = settle::lattice(16, 16, 16, SEED);
+/// Whether the spheres of the determinism case stick to each other.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Cohesion {
+    None,
+    /// JKR, surface energy 1.2 J/m² between particles (walls non-cohesive).
+    Jkr,
+}
+
+/// The 16³ lattice dropped into an open-top box: soft spheres (G = 1e6 Pa,
+/// ν = 0.3), e = 0.4, μ = 0.4, μ_r = 0.2, walls of the same material, skin
+/// 2 mm, dt = 0.2 T_R. Without cohesion the pairs run the batched contact
+/// kernel (EDEM and relative-spin rolling), with it the scalar law.
+fn determinism_case_of(cohesion: Cohesion, rolling: crate::material::RollingModel) -> Simulation {
+    let data = cubic_lattice(16);
+    let shear_modulus_pa = 1e6;
+    let poisson = 0.3;
+    let particle =
+        Material::from_shear_modulus("particle", DENSITY_KG_PER_M3, shear_modulus_pa, poisson);
+    let wall = Material::from_shear_modulus("wall", DENSITY_KG_PER_M3, shear_modulus_pa, poisson);
+    let base = Interaction {
+        restitution: 0.4,
+        friction: 0.4,
+        rolling_friction: 0.2,
+        surface_energy_j_per_m2: 0.0,
+    };
+    let mut table = MaterialTable::new(vec![particle, wall], base);
+    if cohesion == Cohesion::Jkr {
+        table.set_interaction(
+            0,
+            0,
+            Interaction {
+                surface_energy_j_per_m2: 1.2,
+                ..base
+            },
+        );
+    }
+    let spheres: Vec<SphereSpec> = data
+        .atoms
+        .iter()
+        .map(|a| SphereSpec::at(a.position_m, 0.5 * a.diameter_m, 0))
+        .collect();
     let cfg = SimConfig {
         models: crate::contact::ContactModels {
             rolling,
             ..Default::default()
         },
+        skin_m: 0.002,
+        gravity_m_per_s2: DVec3::new(0.0, 0.0, -9.81),
+        rayleigh_fraction: 0.2,
         ..SimConfig::default()
     };
-    settle::build(&data, variant, cfg).expect("valid case")
+    let walls = box_walls(data.box_lo_m, data.box_hi_m, 1, true);
+    Simulation::new(cfg, table, &spheres, walls).expect("valid case")
 }
 
-/// The batched-kernel cases of the determinism checks: (label, variant, rolling, steps).
-fn batched_cases() -> [(
-    &'static str,
-    settle::Variant,
-    crate::material::RollingModel,
-    u64,
-); 2] {
+/// The batched-kernel cases of the determinism checks: (label, cohesion, rolling, steps).
+fn batched_cases() -> [(&'static str, Cohesion, crate::material::RollingModel, u64); 2] {
     use crate::material::RollingModel;
     [
         (
             "_batched_edem",
-            settle::Variant::Soft,
+            Cohesion::None,
             RollingModel::ConstantTorque,
             BATCHED_STEPS,
         ),
         (
             "_batched_relative_rolling",
-            settle::Variant::Soft,
+            Cohesion::None,
             RollingModel::RelativeConstantTorque,
             BATCHED_STEPS,
         ),
@@ -371,9 +424,10 @@ pub fn determinism_threads() -> Vec<Check> {
             0.0,
         ),
     ];
-    for (label, variant, model, steps) in batched_cases() {
-        let run =
-            |threads: usize| run_on_threads(threads, || determinism_case_of(variant, model), steps);
+    for (label, cohesion, model, steps) in batched_cases() {
+        let run = |threads: usize| {
+            run_on_threads(threads, || determinism_case_of(cohesion, model), steps)
+        };
         let (one, contacts) = run(1);
         let (two, _) = run(2);
         rows.push(Check::abs(
@@ -400,18 +454,18 @@ pub fn determinism_restart() -> Vec<Check> {
     use crate::material::RollingModel;
     let mut rows = Vec::new();
     let scalar = [
-        ("", settle::Variant::Coh, RollingModel::ConstantTorque, 300),
+        ("", Cohesion::Jkr, RollingModel::ConstantTorque, 300),
         (
             "_elastic_plastic_rolling",
-            settle::Variant::Coh,
+            Cohesion::Jkr,
             RollingModel::ElasticPlastic { damping_ratio: 0.3 },
             300,
         ),
     ];
-    for (label, variant, model, steps) in scalar.into_iter().chain(batched_cases()) {
-        let mut straight = determinism_case_of(variant, model);
+    for (label, cohesion, model, steps) in scalar.into_iter().chain(batched_cases()) {
+        let mut straight = determinism_case_of(cohesion, model);
         straight.run(steps).expect("stable");
-        let mut first = determinism_case_of(variant, model);
+        let mut first = determinism_case_of(cohesion, model);
         first.run(steps / 2).expect("stable");
         let dir =
             std::env::temp_dir().join(format!("soilbin-verify-{}{label}", std::process::id()));
