@@ -27,7 +27,7 @@ enum Command {
     Study(commands::study::Args),
     /// Run the DEM verification suite (closed-form benchmarks) through the real engine.
     Verify(commands::verify::Args),
-    /// DEM throughput benchmarks on the reference cases of shared/peers.
+    /// DEM throughput benchmarks on the peer cases (settle, blade) and their input files.
     Bench(commands::bench::Args),
 }
 

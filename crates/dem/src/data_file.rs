@@ -1,6 +1,7 @@
-//! Reader for the particle data files of `shared/peers/gen_case.py` (LAMMPS
-//! `atom_style granular` data: `id type diameter density x y z`), so soilbin
-//! starts from exactly the positions LIGGGHTS and LAMMPS read.
+//! Reader for particle data files in LAMMPS `atom_style granular` form
+//! (`id type diameter density x y z`), the form of the benchmark cases' lattice
+//! and bed files, so soilbin starts from exactly the positions LIGGGHTS and
+//! LAMMPS read.
 
 use std::path::Path;
 

@@ -18,7 +18,6 @@ pub mod neighbor;
 pub mod output;
 pub mod particles;
 mod rotor4;
-pub mod settle;
 pub mod sim;
 pub mod timestep;
 pub mod timing;

@@ -514,7 +514,7 @@ endsolid tet\n";
 
     #[test]
     fn blade_stl_matches_stl_io_and_is_the_peer_box() {
-        // Copy of ../shared/peers/data/blade.stl (the peers' `blade` case).
+        // Copy of bench/data/blade.stl (the blade of the `blade` peer case).
         let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/blade.stl");
         let m = read_stl(path).unwrap();
         let reference = stl_io::read_stl(&mut File::open(path).unwrap()).unwrap();

@@ -1,6 +1,7 @@
-//! `soilbin bench settle|blade`: throughput on the reference cases of
-//! `../shared/peers/` (same data file, box, time step and step count as the
-//! LIGGGHTS/LAMMPS runs). The contact laws are soilbin's own; the rolling law
+//! `soilbin bench settle|blade`: throughput on the peer cases of the
+//! `bench-cases` crate (same data file, box, time step and step count as the
+//! LIGGGHTS/LAMMPS decks under `bench/`), and `soilbin bench case` to write
+//! those decks' input files. The contact laws are soilbin's own; the rolling law
 //! defaults to the one the peers' cases specify (limit torque mu_r R* |F_n| on
 //! the relative spin, LIGGGHTS `cdt`), so that a bench run is the peers' case
 //! and not a neighbouring one. `--rolling edem` runs the same case with EDEM's
@@ -10,7 +11,8 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{bail, Context};
-use dem::settle::{self, Variant};
+use bench_cases::case_files::DEFAULT_SEED;
+use bench_cases::settle::{self, Variant};
 
 use super::SOILBIN_VERSION;
 
@@ -19,20 +21,44 @@ use super::SOILBIN_VERSION;
 const INTERRUPT_CHECK_STEPS: u64 = 50;
 
 mod blade;
+mod case;
 
 /// Options of `soilbin bench`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
     #[command(subcommand)]
-    case: Case,
+    command: BenchCommand,
 }
 
 #[derive(clap::Subcommand, Debug)]
-enum Case {
+enum BenchCommand {
     /// Spheres settling from the peers' jittered lattice into an open box.
     Settle(SettleArgs),
     /// The peers' box blade ploughing through their settled bed (force on the blade, throughput).
     Blade(blade::BladeArgs),
+    /// Write the cases' input files for the LIGGGHTS/LAMMPS decks (lattice, blade STL, parameters).
+    Case(case::CaseArgs),
+}
+
+/// Rolling friction law of `bench settle`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Rolling {
+    /// The case's law, LIGGGHTS cdt: relative spin, R*, no torsion part.
+    Liggghts,
+    /// EDEM's constant torque on each body's own spin, lever R_i.
+    Edem,
+    /// Elastic-plastic spring (damping ratio 0.3).
+    Epsd,
+}
+
+impl Rolling {
+    fn model(self) -> dem::RollingModel {
+        match self {
+            Rolling::Liggghts => dem::RollingModel::RelativeConstantTorque,
+            Rolling::Edem => dem::RollingModel::ConstantTorque,
+            Rolling::Epsd => dem::RollingModel::ElasticPlastic { damping_ratio: 0.3 },
+        }
+    }
 }
 
 #[derive(clap::Args, Debug)]
@@ -43,13 +69,13 @@ struct SettleArgs {
     #[arg(long, default_value_t = settle::DEFAULT_STEPS)]
     steps: u64,
     /// soft (G = 1e6 Pa), stiff (G = 1e8 Pa) or coh (soft + JKR, gamma = 1.2 J/m2).
-    #[arg(long, default_value = "soft")]
-    variant: String,
+    #[arg(long, value_enum, default_value_t = Variant::Soft)]
+    variant: Variant,
     /// Rolling friction: liggghts (the peers' case law, LIGGGHTS cdt: relative spin,
     /// R*, no torsion part; default), edem (constant torque on each body's own
     /// spin, lever R_i) or epsd (elastic-plastic spring).
-    #[arg(long, default_value = "liggghts")]
-    rolling: String,
+    #[arg(long, value_enum, default_value_t = Rolling::Liggghts)]
+    rolling: Rolling,
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
@@ -58,7 +84,8 @@ struct SettleArgs {
     /// so the last bits of the results.
     #[arg(long, value_name = "N")]
     sort_every_rebuilds: Option<u32>,
-    /// Particle data file (gen_case.py format); default: generated with the peers' gen_case.py.
+    /// Particle data file (the lattice files' format); default: the case's
+    /// lattice, generated as `soilbin bench case lattice` writes it.
     #[arg(long, value_name = "FILE")]
     data: Option<PathBuf>,
     /// Write a .vtu per frame and a .pvd series into DIR.
@@ -86,9 +113,10 @@ struct SettleArgs {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    match args.case {
-        Case::Settle(a) => settle_bench(a),
-        Case::Blade(a) => blade::run(a),
+    match args.command {
+        BenchCommand::Settle(a) => settle_bench(a),
+        BenchCommand::Blade(a) => blade::run(a),
+        BenchCommand::Case(a) => case::run(a),
     }
 }
 
@@ -115,47 +143,8 @@ fn peak_rss_mib() -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-/// Locate gen_case.py: $SOILBIN_PEERS, ../shared/peers, shared/peers.
-fn peers_dir() -> Option<PathBuf> {
-    let mut c: Vec<PathBuf> = Vec::new();
-    if let Ok(p) = std::env::var("SOILBIN_PEERS") {
-        c.push(PathBuf::from(p));
-    }
-    c.push(PathBuf::from("../shared/peers"));
-    c.push(PathBuf::from("shared/peers"));
-    c.into_iter().find(|d| d.join("gen_case.py").is_file())
-}
-
-/// The peers' data file for this lattice (generated once into a cache dir), or
-/// `None` if python3 or gen_case.py is unavailable.
-fn peers_data_file(nx: usize, ny: usize, nz: usize) -> Option<PathBuf> {
-    let dir = peers_dir()?;
-    let cache = std::env::temp_dir().join("soilbin-peers-data");
-    std::fs::create_dir_all(&cache).ok()?;
-    let out = cache.join(format!("lattice_{nx}x{ny}x{nz}.data"));
-    if out.is_file() {
-        return Some(out);
-    }
-    let tmp = cache.join(format!(
-        "lattice_{nx}x{ny}x{nz}.data.{}",
-        std::process::id()
-    ));
-    let status = std::process::Command::new("python3")
-        .arg(dir.join("gen_case.py"))
-        .args(["lattice", &nx.to_string(), &ny.to_string(), &nz.to_string()])
-        .arg(&tmp)
-        .stdout(std::process::Stdio::null())
-        .status()
-        .ok()?;
-    if !status.success() {
-        return None;
-    }
-    std::fs::rename(&tmp, &out).ok()?;
-    Some(out)
-}
-
 fn settle_bench(a: SettleArgs) -> anyhow::Result<()> {
-    let variant = Variant::parse(&a.variant)?;
+    let variant = a.variant;
     let t_setup = Instant::now();
     let (mut sim, source) = if let Some(ck) = &a.resume {
         (
@@ -163,30 +152,19 @@ fn settle_bench(a: SettleArgs) -> anyhow::Result<()> {
             format!("checkpoint {}", ck.display()),
         )
     } else {
-        let (nx, ny, nz) = settle::lattice_for_particles(a.particles)?;
+        let counts = settle::lattice_for_particles(a.particles)?;
         let (data, source) = if let Some(p) = &a.data {
             (dem::data_file::read(p)?, p.display().to_string())
-        } else if let Some(p) = peers_data_file(nx, ny, nz) {
-            (
-                dem::data_file::read(&p)?,
-                format!("gen_case.py {}", p.display()),
-            )
         } else {
-            eprintln!("warning: shared/peers/gen_case.py or python3 not found; using soilbin's own jittered lattice (positions differ from the peers')");
+            let [nx, ny, nz] = counts;
             (
-                settle::lattice(nx, ny, nz, 12345),
-                "soilbin lattice (pcg seed 12345)".to_string(),
+                settle::lattice(counts, DEFAULT_SEED)?,
+                format!("lattice {nx}x{ny}x{nz} seed {DEFAULT_SEED} (as `soilbin bench case lattice` writes it)"),
             )
-        };
-        let rolling = match a.rolling.as_str() {
-            "edem" => dem::RollingModel::ConstantTorque,
-            "liggghts" => dem::RollingModel::RelativeConstantTorque,
-            "epsd" => dem::RollingModel::ElasticPlastic { damping_ratio: 0.3 },
-            other => bail!("invalid rolling: '{other}' (expected edem, liggghts or epsd)"),
         };
         let cfg = dem::SimConfig {
             models: dem::ContactModels {
-                rolling,
+                rolling: a.rolling.model(),
                 ..Default::default()
             },
             sort_every_rebuilds: a
@@ -340,4 +318,45 @@ fn settle_bench(a: SettleArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(args: &[&str]) -> Result<SettleArgs, clap::Error> {
+        #[derive(clap::Parser)]
+        struct Cli {
+            #[command(flatten)]
+            settle: SettleArgs,
+        }
+        let argv = std::iter::once("settle").chain(args.iter().copied());
+        <Cli as clap::Parser>::try_parse_from(argv).map(|c| c.settle)
+    }
+
+    #[test]
+    fn settle_options_keep_their_spellings_and_defaults() {
+        let a = parse(&[]).unwrap();
+        assert_eq!(
+            (a.variant, a.rolling, a.particles, a.steps),
+            (Variant::Soft, Rolling::Liggghts, 100_000, 2000)
+        );
+        for (word, v) in [
+            ("soft", Variant::Soft),
+            ("stiff", Variant::Stiff),
+            ("coh", Variant::Coh),
+        ] {
+            assert_eq!(parse(&["--variant", word]).unwrap().variant, v);
+            assert_eq!(v.name(), word);
+        }
+        for (word, r) in [
+            ("liggghts", Rolling::Liggghts),
+            ("edem", Rolling::Edem),
+            ("epsd", Rolling::Epsd),
+        ] {
+            assert_eq!(parse(&["--rolling", word]).unwrap().rolling, r);
+        }
+        assert!(parse(&["--variant", "hard"]).is_err());
+        assert!(parse(&["--rolling", "cdt"]).is_err());
+    }
 }

@@ -1,37 +1,42 @@
-//! `soilbin bench blade`: the `blade` case of `shared/peers/`. The settled bed
-//! (`data/bed.data`, 24 795 spheres) in its 1.197 × 0.609 m box, the box blade of
-//! `data/blade.stl` (0.03 × 0.2 × 0.4 m) placed exactly as the peers' `run.sh`
-//! places it, the spheres in its start slot deleted exactly as LIGGGHTS's
-//! `region slot` + `delete_atoms` does, then +0.83 m/s in x for 2400 steps.
-//! Reports throughput and the force of the particles on the blade every
-//! 10 steps, with its mean over the peers' reference window.
+//! `soilbin bench blade`: the peers' `blade` case (`bench_cases::blade`). The
+//! settled bed (`bench/data/bed.data`, 24 795 spheres, built in) in its
+//! 1.197 × 0.609 m box, the box blade of `bench/data/blade.stl`
+//! (0.03 × 0.2 × 0.4 m) placed exactly as the LIGGGHTS deck places it, the
+//! spheres in its start slot deleted exactly as LIGGGHTS's `region slot` +
+//! `delete_atoms` does, then +0.83 m/s in x for 2400 steps. Reports throughput
+//! and the force of the particles on the blade every 10 steps, with its mean
+//! over the peers' reference window.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{bail, Context};
-use dem::data_file::DataFile;
-use dem::settle::{self, Variant};
+use bench_cases::blade::{
+    self as case, BLADE_SIZE_M, README_WINDOWS_S, SPEED_M_PER_S, STEPS, WINDOW_S,
+};
+use bench_cases::settle::{self, Variant};
 use dem::tool::{Axis, MotionSegment, Pose, ToolSpec};
 
-use super::{peak_rss_mib, peers_dir, SOILBIN_VERSION};
+use super::{peak_rss_mib, SOILBIN_VERSION};
 
-/// Steps of the peers' run (0.738 s at dt = 3.07373e-4 s).
-pub const STEPS: u64 = 2400;
-pub const SPEED_M_PER_S: f64 = 0.83;
-/// Lower edge of the blade below the bed top.
-pub const DEPTH_M: f64 = 0.15;
-/// Rear face (−x side) of the blade at the start.
-pub const REAR_X_M: f64 = 0.15;
-/// Blade box, x (thickness) × y (width) × z (height).
-pub const BLADE_SIZE_M: [f64; 3] = [0.03, 0.2, 0.4];
-/// `run.sh` clears a slot 10.5 mm (R + 0.5 mm) beyond every blade face but the top.
-pub const SLOT_MARGIN_M: f64 = 0.0105;
-/// The peers README's reference window for the mean blade force (steady ploughing).
-pub const WINDOW_S: (f64, f64) = (0.3, 0.738);
-/// The windows of `blade_force.py` (the README's blade force table).
-pub const README_WINDOWS_S: [(f64, f64); 2] = [(0.1, 0.3), (0.5, 0.74)];
+/// Rolling friction law of `bench blade`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum Rolling {
+    /// The case's law, LIGGGHTS cdt: limit torque mu_r R* |F_n| on the relative spin.
+    Liggghts,
+    /// EDEM's constant torque on each body's own spin, lever R_i ~ 2 R*.
+    Edem,
+}
+
+impl Rolling {
+    fn model(self) -> dem::RollingModel {
+        match self {
+            Rolling::Liggghts => dem::RollingModel::RelativeConstantTorque,
+            Rolling::Edem => dem::RollingModel::ConstantTorque,
+        }
+    }
+}
 
 /// Options of `soilbin bench blade`.
 #[derive(clap::Args, Debug)]
@@ -51,17 +56,17 @@ pub struct BladeArgs {
     #[arg(long, value_name = "N")]
     sort_every_rebuilds: Option<u32>,
     /// soft (G = 1e6 Pa, the peers' case), stiff (G = 1e8 Pa) or coh (soft + JKR between particles).
-    #[arg(long, default_value = "soft")]
-    variant: String,
+    #[arg(long, value_enum, default_value_t = Variant::Soft)]
+    variant: Variant,
     /// Rolling friction: liggghts (the peers' case law, LIGGGHTS cdt: relative spin,
     /// R*, no torsion part; default) or edem (constant torque on each body's own
     /// spin, lever R_i ~ 2 R*: twice the case's limit torque, and a static regime).
-    #[arg(long, default_value = "liggghts")]
-    rolling: String,
-    /// Settled bed data file (default: shared/peers/data/bed.data).
+    #[arg(long, value_enum, default_value_t = Rolling::Liggghts)]
+    rolling: Rolling,
+    /// Settled bed data file (default: the built-in bench/data/bed.data).
     #[arg(long, value_name = "FILE")]
     data: Option<PathBuf>,
-    /// Blade STL (default: shared/peers/data/blade.stl; without it the same box is built in code).
+    /// Blade STL (default: the built-in bench/data/blade.stl).
     #[arg(long, value_name = "FILE")]
     stl: Option<PathBuf>,
     /// CSV of the blade force (step, t_s, fx_n, fy_n, fz_n, contacts, blade_x_m), written at the end.
@@ -87,57 +92,6 @@ fn process_cpu_s() -> Option<f64> {
     let f: Vec<&str> = rest.split_whitespace().collect();
     let ticks = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
     Some(ticks / 100.0)
-}
-
-/// `format!("{x:.6}")` read back: what `run.sh` does to the bed top and the blade origin.
-fn round6(x: f64) -> f64 {
-    format!("{x:.6}").parse().expect("a formatted f64 parses")
-}
-
-/// Blade origin (lower rear corner, −x −y −z) and the slot of spheres to delete.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Placement {
-    pub bed_top_m: f64,
-    pub origin_m: [f64; 3],
-    pub slot_lo_m: [f64; 3],
-    pub slot_hi_m: [f64; 3],
-}
-
-/// `run.sh blade`: ZTOP = max(z + R) to 6 decimals, BY0 = LY/2 − 0.1 and
-/// BZ0 = ZTOP − depth to 6 decimals; the slot is the blade ± 0.0105 m up to the
-/// box top. Same f64 operations in the same order, so the bounds are bit-equal
-/// to the ones LIGGGHTS reads.
-pub fn placement(bed: &DataFile) -> Placement {
-    let top = bed
-        .atoms
-        .iter()
-        .map(|a| a.position_m.z + 0.5 * a.diameter_m)
-        .fold(f64::NEG_INFINITY, f64::max);
-    let bed_top_m = round6(top);
-    let ly = bed.box_hi_m.y - bed.box_lo_m.y;
-    let bx0 = REAR_X_M;
-    let by0 = round6(bed.box_lo_m.y + ly / 2.0 - 0.1);
-    let bz0 = round6(bed_top_m - DEPTH_M);
-    let r = SLOT_MARGIN_M;
-    let [tx, wy, _] = BLADE_SIZE_M;
-    Placement {
-        bed_top_m,
-        origin_m: [bx0, by0, bz0],
-        slot_lo_m: [bx0 - r, by0 - r, bz0 - r],
-        slot_hi_m: [bx0 + tx + r, by0 + wy + r, bed.box_hi_m.z],
-    }
-}
-
-/// LAMMPS `region block` membership: inclusive on every bound.
-fn in_slot(x: [f64; 3], p: &Placement) -> bool {
-    (0..3).all(|k| x[k] >= p.slot_lo_m[k] && x[k] <= p.slot_hi_m[k])
-}
-
-/// The bed without the spheres whose centre lies in the slot; returns the deleted count.
-pub fn clear_slot(bed: &mut DataFile, p: &Placement) -> usize {
-    let before = bed.atoms.len();
-    bed.atoms.retain(|a| !in_slot(a.position_m.to_array(), p));
-    before - bed.atoms.len()
 }
 
 /// One force sample (force of the particles on the blade, world frame).
@@ -186,72 +140,29 @@ fn write_force_csv(path: &Path, samples: &[ForceSample]) -> anyhow::Result<()> {
 
 /// The blade mesh in its local frame (origin at the lower rear corner).
 fn blade_mesh(stl: Option<&Path>) -> anyhow::Result<(geometry::TriangleMesh, String)> {
-    let default = peers_dir().map(|d| d.join("data/blade.stl"));
-    let path = stl
-        .map(Path::to_path_buf)
-        .or(default.filter(|p| p.is_file()));
-    let (mesh, source) = match path {
+    // the mesh error already names the file and its cause: one line
+    let (mesh, source) = match stl {
         Some(p) => (
-            // the mesh error already names the file and its cause: one line
-            geometry::read_stl(&p).map_err(|e| anyhow::anyhow!("stl: {e}"))?,
+            geometry::read_stl(p).map_err(|e| anyhow::anyhow!("stl: {e}"))?,
             p.display().to_string(),
         ),
         None => (
-            geometry::TriangleMesh::axis_aligned_box([0.0; 3].into(), BLADE_SIZE_M.into())?,
-            "built-in box 0.03 x 0.2 x 0.4 m".to_string(),
+            geometry::read_stl_bytes(case::BLADE_STL.as_bytes(), case::BLADE_STL_NAME)
+                .map_err(|e| anyhow::anyhow!("stl: {e}"))?,
+            case::BLADE_STL_NAME.to_string(),
         ),
     };
     let (lo, hi) = mesh.bounds();
     let (lo, hi) = (lo.to_array(), hi.to_array());
     if (0..3).any(|k| lo[k].abs() > 1e-9 || (hi[k] - BLADE_SIZE_M[k]).abs() > 1e-9) {
         bail!(
-            "stl: {source} spans {lo:?} .. {hi:?} m; the peers' blade is the box [0, 0, 0] .. {BLADE_SIZE_M:?} m (run.sh's slot assumes it)"
+            "stl: {source} spans {lo:?} .. {hi:?} m; the peers' blade is the box [0, 0, 0] .. {BLADE_SIZE_M:?} m (the deleted slot assumes it)"
         );
     }
     for w in mesh.warnings() {
         eprintln!("warning: blade mesh: {w:?}");
     }
     Ok((mesh, source))
-}
-
-/// The simulation with the blade as tool 0: the bed as in `settle::build` (the
-/// peers' skin, gravity, dt = 0.2 T_R, open-top box walls of material 1).
-fn build(
-    bed: &DataFile,
-    variant: Variant,
-    mut config: dem::SimConfig,
-    tool: ToolSpec,
-) -> anyhow::Result<dem::Simulation> {
-    if let Some(a) = bed
-        .atoms
-        .iter()
-        .find(|a| (a.density_kg_per_m3 - settle::DENSITY_KG_PER_M3).abs() > 1e-9)
-    {
-        bail!(
-            "invalid atom {} density: {} (this case expects {})",
-            a.id,
-            a.density_kg_per_m3,
-            settle::DENSITY_KG_PER_M3
-        );
-    }
-    let spheres = bed
-        .atoms
-        .iter()
-        .map(|a| dem::SphereSpec::at(a.position_m, 0.5 * a.diameter_m, 0))
-        .collect();
-    config.skin_m = 0.002;
-    config.gravity_m_per_s2 = [0.0, 0.0, -9.81].into();
-    let scene = dem::sim::Scene {
-        spheres,
-        walls: dem::box_walls(bed.box_lo_m, bed.box_hi_m, 1, true),
-        tools: vec![tool],
-        ..Default::default()
-    };
-    Ok(dem::Simulation::from_scene(
-        config,
-        settle::materials(variant),
-        scene,
-    )?)
 }
 
 /// What the run reads from the blade after a step.
@@ -274,35 +185,20 @@ fn blade_state(sim: &dem::Simulation) -> BladeState {
     }
 }
 
-/// The rolling law named on the command line. The peers' case specifies
-/// LIGGGHTS' `cdt` (limit torque mu_r R* |F_n| on the relative spin), which is
-/// soilbin's `RelativeConstantTorque`; EDEM's law has the lever R_i ~ 2 R*.
-fn rolling_model(name: &str) -> anyhow::Result<dem::RollingModel> {
-    Ok(match name {
-        "liggghts" => dem::RollingModel::RelativeConstantTorque,
-        "edem" => dem::RollingModel::ConstantTorque,
-        other => bail!("invalid rolling: '{other}' (expected liggghts or edem)"),
-    })
-}
-
 pub fn run(a: BladeArgs) -> anyhow::Result<()> {
-    let variant = Variant::parse(&a.variant)?;
+    let variant = a.variant;
     if a.force_every == 0 {
         bail!("invalid force-every: 0 (must be at least 1)");
     }
-    let rolling = rolling_model(&a.rolling)?;
+    let rolling = a.rolling.model();
     let t_setup = Instant::now();
-    let data_path = match &a.data {
-        Some(p) => p.clone(),
-        None => peers_dir()
-            .map(|d| d.join("data/bed.data"))
-            .filter(|p| p.is_file())
-            .context("data: shared/peers/data/bed.data not found (pass --data FILE or set SOILBIN_PEERS)")?,
+    let (mut bed, data_source) = match &a.data {
+        Some(p) => (dem::data_file::read(p)?, p.display().to_string()),
+        None => (case::bed()?, case::BED_DATA_NAME.to_string()),
     };
-    let mut bed = dem::data_file::read(&data_path)?;
     let bed_particles = bed.atoms.len();
-    let place = placement(&bed);
-    let deleted = clear_slot(&mut bed, &place);
+    let place = case::placement(&bed);
+    let deleted = case::clear_slot(&mut bed, &place);
     let (mesh, stl_source) = blade_mesh(a.stl.as_deref())?;
     let end_x = bed.box_hi_m.x - BLADE_SIZE_M[0] - settle::RADIUS_M;
     let tool = ToolSpec {
@@ -334,8 +230,8 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
             .unwrap_or(dem::SimConfig::default().sort_every_rebuilds),
         ..dem::SimConfig::default()
     };
-    let mut sim = dem::with_threads(a.threads, || build(&bed, variant, cfg, tool))?
-        .with_context(|| format!("building the blade case from {}", data_path.display()))?;
+    let mut sim = dem::with_threads(a.threads, || case::build(&bed, variant, cfg, tool))?
+        .with_context(|| format!("building the blade case from {data_source}"))?;
     for w in &sim.warnings {
         eprintln!("warning: {w}");
     }
@@ -345,7 +241,7 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         "blade {}: bed {} spheres ({}), {} deleted in the slot, N = {}; blade origin {:?} m (bed top {} m), {} m/s in x; dt = {:.6e} s, {} steps",
         variant.name(),
         bed_particles,
-        data_path.display(),
+        data_source,
         deleted,
         n,
         place.origin_m,
@@ -484,7 +380,7 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         "kinetic_energy_end_j": sim.kinetic_energy_j(),
         "peak_rss_mib": peak_rss_mib(),
         "neighbor_rebuilds": sim.rebuilds,
-        "data_source": data_path.display().to_string(),
+        "data_source": data_source,
         "force_csv": a.force_csv.as_ref().map(|p| p.display().to_string()),
         "stage_s": stage_s,
     });
@@ -513,73 +409,6 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use dem::data_file::Atom;
-
-    fn atom(id: u64, x: f64, y: f64, z: f64) -> Atom {
-        Atom {
-            id,
-            atom_type: 1,
-            diameter_m: 0.02,
-            density_kg_per_m3: 2050.0,
-            position_m: [x, y, z].into(),
-        }
-    }
-
-    #[test]
-    fn placement_and_slot_follow_run_sh() {
-        // top sphere at z = 0.2775 -> bed top 0.2875, blade bottom 0.1375
-        let mut bed = DataFile {
-            box_lo_m: [0.0; 3].into(),
-            box_hi_m: [1.197, 0.609, 0.615].into(),
-            atoms: vec![
-                atom(1, 0.5, 0.1, 0.2775),
-                // on the slot's inclusive x bound 0.15 - 0.0105 and inside in y, z: deleted
-                atom(2, 0.15 - 0.0105, 0.3, 0.2),
-                // just outside the slot's lower z bound 0.1375 - 0.0105: kept
-                atom(3, 0.16, 0.3, 0.1269),
-                // inside, among the top spheres: deleted
-                atom(4, 0.16, 0.3, 0.2775),
-                // outside in y (slot 0.194 .. 0.415): kept
-                atom(5, 0.16, 0.4151, 0.2),
-            ],
-        };
-        let p = placement(&bed);
-        assert_eq!(p.bed_top_m, 0.2875);
-        assert_eq!(p.origin_m, [0.15, 0.2045, 0.1375]);
-        assert_eq!(p.slot_hi_m[2], 0.615);
-        let close = |a: [f64; 3], b: [f64; 3]| (0..3).all(|k| (a[k] - b[k]).abs() < 1e-15);
-        assert!(
-            close(p.slot_lo_m, [0.1395, 0.194, 0.127]),
-            "{:?}",
-            p.slot_lo_m
-        );
-        assert!(
-            close(p.slot_hi_m, [0.1905, 0.415, 0.615]),
-            "{:?}",
-            p.slot_hi_m
-        );
-        assert_eq!(clear_slot(&mut bed, &p), 2);
-        let kept: Vec<u64> = bed.atoms.iter().map(|a| a.id).collect();
-        assert_eq!(kept, vec![1, 3, 5]);
-    }
-
-    #[test]
-    fn peers_bed_loses_the_185_spheres_liggghts_deletes() {
-        // the shipped bed; LIGGGHTS logs "Deleted 185 atoms, new total = 24610"
-        // tests run in crates/cli: the peers sit beside the repository
-        let beside = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/peers");
-        let Some(dir) = peers_dir().or(Some(beside).filter(|d| d.join("data/bed.data").is_file()))
-        else {
-            eprintln!("shared/peers not found: skipped");
-            return;
-        };
-        let mut bed = dem::data_file::read(&dir.join("data/bed.data")).unwrap();
-        assert_eq!(bed.atoms.len(), 24_795);
-        let p = placement(&bed);
-        assert_eq!(p.bed_top_m, 0.287547); // bed.data.info's ZTOP
-        assert_eq!(clear_slot(&mut bed, &p), 185);
-        assert_eq!(bed.atoms.len(), 24_610);
-    }
 
     #[test]
     fn default_rolling_law_is_the_peers_case_law() {
@@ -591,15 +420,14 @@ mod tests {
         let a = <Cli as clap::Parser>::try_parse_from(["blade"])
             .unwrap()
             .blade;
-        assert_eq!(
-            rolling_model(&a.rolling).unwrap(),
-            dem::RollingModel::RelativeConstantTorque
-        );
-        assert_eq!(
-            rolling_model("edem").unwrap(),
-            dem::RollingModel::ConstantTorque
-        );
-        assert!(rolling_model("cdt2").is_err());
+        assert_eq!(a.rolling.model(), dem::RollingModel::RelativeConstantTorque);
+        assert_eq!(a.variant, Variant::Soft);
+        let edem = <Cli as clap::Parser>::try_parse_from(["blade", "--rolling", "edem"])
+            .unwrap()
+            .blade;
+        assert_eq!(edem.rolling.model(), dem::RollingModel::ConstantTorque);
+        assert!(<Cli as clap::Parser>::try_parse_from(["blade", "--rolling", "cdt2"]).is_err());
+        assert!(<Cli as clap::Parser>::try_parse_from(["blade", "--rolling", "epsd"]).is_err());
     }
 
     #[test]

@@ -1,11 +1,12 @@
-//! A small settling run that writes a .pvd series (and times the stages):
+//! A small run of the peers' settle case (soft variant) that writes a .pvd
+//! series and times the stages, stepping one step at a time:
 //!
-//! `cargo run --release -p dem --example settle -- [--particles 20000] [--steps 2000]
+//! `cargo run --release -p bench-cases --example settle -- [--particles 20000] [--steps 2000]
 //!  [--threads T] [--data FILE] [--vtk DIR] [--every N] [--sort-every REBUILDS]
 //!  [--rolling edem|liggghts|epsd]`
 //!
-//! Without `--data` it uses soilbin's own jittered lattice (PCG jitter, not the
-//! peers' file; `soilbin bench settle` reads the peers' file).
+//! Without `--data` it starts from the case's lattice (the file the peers' decks
+//! read), as `soilbin bench settle` does.
 
 use std::path::PathBuf;
 use std::time::Instant;
@@ -58,10 +59,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         }
         k += 2;
     }
-    let (nx, ny, nz) = dem::settle::lattice_for_particles(particles)?;
+    let counts = bench_cases::settle::lattice_for_particles(particles)?;
     let data = match data {
         Some(p) => dem::data_file::read(&p)?,
-        None => dem::settle::lattice(nx, ny, nz, 12345),
+        None => bench_cases::settle::lattice(counts, bench_cases::case_files::DEFAULT_SEED)?,
     };
     let every = if every == 0 {
         (steps / 10).max(1)
@@ -77,7 +78,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             },
             ..dem::SimConfig::default()
         };
-        let mut sim = dem::settle::build(&data, dem::settle::Variant::Soft, cfg)?;
+        let mut sim = bench_cases::settle::build(&data, bench_cases::Variant::Soft, cfg)?;
         let mut series = match &vtk {
             Some(d) => Some(dem::output::VtkSeries::new(d, "settle")?),
             None => None,
