@@ -1,41 +1,42 @@
 #!/usr/bin/env bash
-# Run LIGGGHTS and soilbin alternately on the `blade` case of ../shared/peers
-# (the shipped settled bed data/bed.data, the 0.03 x 0.2 x 0.4 m box blade of
-# data/blade.stl at 0.15 m depth, the 185 spheres of its start slot deleted,
-# +0.83 m/s in x for 2400 steps) and print each throughput (particle-steps/s from
+# Run LIGGGHTS and soilbin alternately on the peers' `blade` case (the shipped
+# settled bed bench/data/bed.data, the 0.03 x 0.2 x 0.4 m box blade that
+# `soilbin bench case stl` writes, at 0.15 m depth, the 185 spheres of its
+# start slot deleted, +0.83 m/s in x for 2400 steps; LIGGGHTS from
+# bench/liggghts/in.blade) and print each throughput (particle-steps/s from
 # each code's own loop timer), the median ratio, and the mean blade Fx over the
-# peers' window t in [0.3, 0.738) s for soilbin, LIGGGHTS (this run) and LAMMPS
-# (the README's figure), with the sanity band check.
+# reference window t in [0.3, 0.738) s for soilbin, LIGGGHTS (this run) and
+# LAMMPS (a measured constant, below), with the sanity band check.
 #
 # usage: bench/compare-blade.sh [PAIRS] [NP]
 #   PAIRS: run pairs (default 3; PAIRS=1 for a quick try), NP: LIGGGHTS ranks = soilbin threads (default 1)
 # env: PAIRS, NP (same as the arguments), STEPS (override the step count, both codes),
-#      SOILBIN_PEERS (peers dir), CARGO_TARGET_DIR, ROLLING (soilbin: liggghts, the case's cdt law and the default, or edem),
+#      CARGO_TARGET_DIR, TMPDIR (work dir parent), ROLLING (soilbin: liggghts, the case's cdt law and the default, or edem),
 #      EDEM_RUN (1, the default: one extra soilbin run with --rolling edem, whose force is printed for information; 0: skip)
 # Installs LIGGGHTS (`apt-get install -y liggghts`) and GNU time if they are missing.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
-PEERS="${SOILBIN_PEERS:-$ROOT/../shared/peers}"
 PAIRS=${1:-${PAIRS:-3}}; NP=${2:-${NP:-1}}
 [ "$PAIRS" -ge 1 ] 2>/dev/null || { echo "PAIRS must be an integer >= 1" >&2; exit 2; }
 [ "$NP" -ge 1 ] 2>/dev/null || { echo "NP must be an integer >= 1" >&2; exit 2; }
-[ -s "$PEERS/data/bed.data" ] || { echo "settled bed not found: $PEERS/data/bed.data" >&2; exit 2; }
 WORK_PREFIX=soilbin-compare-blade
 # shellcheck source=bench/peers-common.sh
 source "$ROOT/bench/peers-common.sh"
+peer_params soft
+blade_inputs
 SB_STEPS=()
 [ -n "${STEPS:-}" ] && SB_STEPS=(--steps "$STEPS")
 # fail before the first LIGGGHTS run if soilbin cannot set the case up
-"$BIN" bench blade --steps 0 --data "$PEERS/data/bed.data" --stl "$PEERS/data/blade.stl" --json > /dev/null \
+"$BIN" bench blade --steps 0 --data "$DATA" --stl "$STL" --json > /dev/null \
   || { echo "soilbin cannot set up the blade case (see the error above)" >&2; exit 1; }
 uptime >&2
 
 for k in $(seq 1 "$PAIRS"); do
   echo "pair $k/$PAIRS: liggghts ..." >&2
-  bash "$PEERS/run.sh" liggghts blade 25k "$NP" soft "r$k" > "$WORK/liggghts_r$k.csv"
-  # run.sh copies the shipped bed and writes the STL into $WORK/data: soilbin reads the same files
+  run_peer liggghts blade "$NP" "liggghts_r$k" "${STEPS:-}"
+  # soilbin reads the same bed and STL files as LIGGGHTS
   echo "pair $k/$PAIRS: soilbin ..." >&2
-  "$BIN" bench blade --threads "$NP" --data "$WORK/data/bed.data" --stl "$WORK/data/blade.stl" \
+  "$BIN" bench blade --threads "$NP" --data "$DATA" --stl "$STL" \
     --rolling "${ROLLING:-liggghts}" --force-csv "$WORK/soilbin_r$k.force.csv" "${SB_STEPS[@]}" \
     --timings --json > "$WORK/soilbin_r$k.json" 2> "$WORK/soilbin_r$k.log"
 done
@@ -44,25 +45,25 @@ done
 EDEM_JSON=""
 if [ "${ROLLING:-liggghts}" != edem ] && [ "${EDEM_RUN:-1}" = 1 ]; then
   echo "soilbin with --rolling edem (information) ..." >&2
-  "$BIN" bench blade --threads "$NP" --data "$WORK/data/bed.data" --stl "$WORK/data/blade.stl" \
+  "$BIN" bench blade --threads "$NP" --data "$DATA" --stl "$STL" \
     --rolling edem "${SB_STEPS[@]}" --json > "$WORK/soilbin_edem.json" 2> "$WORK/soilbin_edem.log"
   EDEM_JSON="$WORK/soilbin_edem.json"
 fi
 
-python3 "$PEERS/gen_case.py" params soft > "$WORK/params.txt"
 python3 - "$WORK" "$PAIRS" "$NP" "$EDEM_JSON" <<'PY'
-import csv, json, statistics, sys
+import json, statistics, sys
 work, pairs, np_ = sys.argv[1], int(sys.argv[2]), sys.argv[3]
-LO, HI = 0.3, 0.738               # the peers README's reference window (lo <= t < hi, as blade_force.py)
-# LAMMPS 1 rank, mean Fx over [0.3, 0.738] s: shared/peers/README.md, section 6,
-# "Reference window for comparing another code on `blade`" (LAMMPS was not rerun here)
+LO, HI = 0.3, 0.738               # the reference window (lo <= t < hi)
+# Measured fact, not rerun here: LAMMPS 29 Sep 2021 update 2 (Debian 12 package
+# 20220106.git7586adbb6a+ds1-2+b2), 1 rank, bench/lammps/in.blade on this bed, run on
+# 2026-12-12 on the project's 2-core development VM: mean Fx over [0.3, 0.738) s = -188 N
+# (two serial repeats, bit-identical force series). LIGGGHTS-PUBLIC 3.8.0 gave -227 N there.
 LAMMPS_FX_N = -188.0
-rows = list(csv.DictReader(open(f"{work}/results.csv")))
 params = dict(l.split("=", 1) for l in open(f"{work}/params.txt").read().split())
-lig = [r for r in rows if r["code"] == "liggghts"]
+lig = [json.load(open(f"{work}/liggghts_r{k}.json")) for k in range(1, pairs + 1)]
 
 def lig_series(k):
-    path = f"{work}/runs/liggghts_blade_25k_soft_np{np_}_r{k}/blade_force.txt"
+    path = f"{work}/runs/liggghts_r{k}/blade_force.txt"
     return [list(map(float, l.split())) for l in open(path) if l.strip() and l[0] != "#"]
 
 def window_fx(rows):
@@ -76,19 +77,19 @@ ratios, cpu_ratios, lig_fx, sb_fx = [], [], [], []
 for k in range(1, pairs + 1):
     l = lig[k - 1]
     s = json.load(open(f"{work}/soilbin_r{k}.json"))
-    lps, sps = float(l["ps_per_s_loop"]), s["particle_steps_per_s"]
+    lps, sps = l["ps_per_s_loop"], s["particle_steps_per_s"]
     lf = window_fx(lig_series(k))
     sf = s["mean_fx_window_n"] if s["mean_fx_window_n"] is not None else float("nan")
     # CPU time: LIGGGHTS user+sys of the whole process (includes ~0.5 s of start-up), soilbin the loop's
-    lcpu = float(l["user_s"]) + float(l["sys_s"])
+    lcpu = l["user_s"] + l["sys_s"]
     scpu = s.get("loop_cpu_s") or float("nan")
     cr = (lcpu / scpu) if scpu > 0 else float("nan")
     ratios.append(sps / lps); cpu_ratios.append(cr); lig_fx.append(lf); sb_fx.append(sf)
     print(f"{k:>4} {lps:>14.4e} {sps:>14.4e} {sps/lps:>7.3f} {cr:>9.3f} {lf:>9.1f} {sf:>9.1f} "
-          f"{float(l['maxrss_MiB']):>11.1f} {s['peak_rss_mib']:>10.1f} {float(l['loop_s']):>10.2f} {s['wall_s']:>9.2f} "
-          f"{lcpu:>9.2f} {scpu:>8.2f} {l['foreign_cpu_s']:>13}")
+          f"{l['maxrss_mib']:>11.1f} {s['peak_rss_mib']:>10.1f} {l['loop_s']:>10.2f} {s['wall_s']:>9.2f} "
+          f"{lcpu:>9.2f} {scpu:>8.2f} {l['foreign_cpu_s']:>13.1f}")
 s = json.load(open(f"{work}/soilbin_r1.json"))
-print(f"threads/ranks: {np_}; particles: liggghts {lig[0]['N']}, soilbin {s['particles']} "
+print(f"threads/ranks: {np_}; particles: liggghts {lig[0]['atoms']}, soilbin {s['particles']} "
       f"({s['particles_deleted']} deleted of {s['bed_particles']}); steps: {s['steps']}; "
       f"soilbin {s['soilbin_version']}, rolling model: {s['rolling']}")
 print(f"dt: soilbin {s['dt_s']:.6e} s, liggghts {float(params['DT']):.6e} s")
@@ -99,7 +100,7 @@ lo_band = min(abs(lg), abs(LAMMPS_FX_N)) * 0.9
 hi_band = max(abs(lg), abs(LAMMPS_FX_N)) * 1.1
 inside = lo_band <= abs(sb) <= hi_band
 print(f"mean blade Fx over t in [{LO}, {HI}) s (median over pairs): soilbin {sb:.1f} N, "
-      f"liggghts {lg:.1f} N (this run), lammps {LAMMPS_FX_N:.1f} N (README)")
+      f"liggghts {lg:.1f} N (this run), lammps {LAMMPS_FX_N:.1f} N (measured 2026-12-12)")
 print(f"band [min, max] of the references widened by 10 %: {lo_band:.1f} .. {hi_band:.1f} N of drag; "
       f"soilbin {abs(sb):.1f} N: {'inside' if inside else 'OUTSIDE'}")
 if len(sys.argv) > 4 and sys.argv[4]:
@@ -117,6 +118,6 @@ print(f"blade sanity (pair 1): soilbin: spheres inside the blade (max over sampl
 for name, win in (("t=0.1-0.3s", s["readme_windows"][0]), ("t=0.5-0.74s", s["readme_windows"][1])):
     lsel = [r for r in ls if win["t_lo_s"] <= r[0] < win["t_hi_s"]]
     f = lambda v: "n/a" if v is None else f"{v:.1f}"
-    print(f"README table windows, {name}: soilbin Fx {f(win['mean_fx_n'])} Fz {f(win['mean_fz_n'])} N; "
+    print(f"peers' force table windows, {name}: soilbin Fx {f(win['mean_fx_n'])} Fz {f(win['mean_fz_n'])} N; "
           f"liggghts Fx {statistics.mean(r[1] for r in lsel):.1f} Fz {statistics.mean(r[3] for r in lsel):.1f} N")
 PY
