@@ -27,7 +27,7 @@ enum Command {
     Study(commands::study::Args),
     /// Run the DEM verification suite (closed-form benchmarks) through the real engine.
     Verify(commands::verify::Args),
-    /// DEM throughput benchmarks on the LIGGGHTS/LAMMPS reference cases (settle, blade).
+    /// DEM throughput benchmarks on the LIGGGHTS/LAMMPS reference cases (settle, blade) and their input files.
     Bench(commands::bench::Args),
     /// Tine meshes and the assembled implement: STL files and views.
     Tools(commands::tools::Args),
