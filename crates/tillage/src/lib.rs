@@ -6,3 +6,5 @@
 //! velocity fields).
 //!
 //! SI units inside; cm and kN only at the edges (scenario files, reports).
+
+pub mod material;
