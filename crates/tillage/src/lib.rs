@@ -7,4 +7,6 @@
 //!
 //! SI units inside; cm and kN only at the edges (scenario files, reports).
 
+pub mod bed;
 pub mod material;
+pub mod scenario;
