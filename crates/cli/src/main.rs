@@ -29,6 +29,8 @@ enum Command {
     Verify(commands::verify::Args),
     /// DEM throughput benchmarks on the reference cases of shared/peers.
     Bench(commands::bench::Args),
+    /// Build a scenario's layered soil bed (Table 2) alone, or find it built.
+    Bed(commands::bed::Args),
 }
 
 fn main() {
@@ -41,6 +43,7 @@ fn main() {
         Command::Study(a) => commands::study::run(a),
         Command::Verify(a) => commands::verify::run(a),
         Command::Bench(a) => commands::bench::run(a),
+        Command::Bed(a) => commands::bed::run(a),
     };
     if let Err(e) = result {
         // One line, naming what was wrong; details of the chain follow on the same line.

@@ -399,6 +399,16 @@ fn settle(
         }
     }
     bar.finish_and_clear();
+    if show {
+        // one line per phase survives in logs, where the bar is not drawn
+        eprintln!(
+            "{what}: {} bodies, {steps} steps ({:.3} s simulated), {}, {:.1} s wall",
+            bodies as usize,
+            steps as f64 * sim.dt_s,
+            if at_rest { "at rest" } else { "not at rest" },
+            bar.elapsed().as_secs_f64()
+        );
+    }
     Ok(Settled { steps, at_rest })
 }
 

@@ -1,5 +1,6 @@
 //! One module per subcommand; each has `Args` (clap) and `run`.
 
+pub mod bed;
 pub mod bench;
 pub mod calibrate;
 pub mod optimize;
