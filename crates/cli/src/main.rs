@@ -31,6 +31,8 @@ enum Command {
     Bench(commands::bench::Args),
     /// Tine meshes and the assembled implement: STL files and views.
     Tools(commands::tools::Args),
+    /// Build a scenario's layered soil bed (Table 2) alone, or find it built.
+    Bed(commands::bed::Args),
 }
 
 fn main() {
@@ -44,6 +46,7 @@ fn main() {
         Command::Verify(a) => commands::verify::run(a),
         Command::Bench(a) => commands::bench::run(a),
         Command::Tools(a) => commands::tools::run(a),
+        Command::Bed(a) => commands::bed::run(a),
     };
     if let Err(e) = result {
         // One line, naming what was wrong; details of the chain follow on the same line.

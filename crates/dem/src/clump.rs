@@ -32,7 +32,7 @@ use crate::material::MaterialTable;
 use crate::particles::{ParticleStore, SphereSpec};
 use crate::rotor4;
 
-pub(crate) use crate::particles::NO_CLUMP;
+pub use crate::particles::NO_CLUMP;
 
 /// One clump as the user places it.
 #[derive(Clone, Copy, Debug, PartialEq)]

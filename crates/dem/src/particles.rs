@@ -11,7 +11,7 @@ use crate::error::{DemError, Result};
 use crate::material::MaterialTable;
 
 /// Marks a sphere that is its own body (not a clump member).
-pub(crate) const NO_CLUMP: u32 = u32::MAX;
+pub const NO_CLUMP: u32 = u32::MAX;
 
 /// One sphere as the user specifies it.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -7,8 +7,11 @@
 //!
 //! SI units inside; cm and kN only at the edges (scenario files, reports).
 
+pub mod bed;
 pub mod implement_tool;
 pub mod kinematics;
+pub mod material;
 pub mod measure;
+pub mod scenario;
 pub mod tine_mesh;
 pub mod views;

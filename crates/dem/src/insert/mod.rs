@@ -48,7 +48,7 @@ mod random;
 mod settling;
 mod validate;
 
-pub use settling::{settle_to_rest, SettleCriterion, SettleReport};
+pub use settling::{body_count, settle_to_rest, SettleCriterion, SettleReport};
 
 use lattice::lattice;
 use random::random_sequential;

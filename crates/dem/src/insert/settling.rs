@@ -37,7 +37,7 @@ pub struct SettleReport {
 }
 
 /// Free spheres + clumps of a simulation.
-fn body_count(sim: &Simulation) -> usize {
+pub fn body_count(sim: &Simulation) -> usize {
     let free = sim
         .particles
         .clump

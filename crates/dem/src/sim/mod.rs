@@ -145,6 +145,11 @@ pub struct Simulation {
 pub(crate) const OVERLAP_LIMIT_FRACTION: f64 = 0.05;
 
 impl Simulation {
+    /// The material table in force (particles, walls and tools index into it).
+    pub fn materials(&self) -> &MaterialTable {
+        &self.materials
+    }
+
     /// Validate the input, choose and check the time step, build the contact list
     /// and the step-0 forces.
     pub fn new(
