@@ -33,6 +33,8 @@ enum Command {
     Tools(commands::tools::Args),
     /// Build a scenario's layered soil bed (Table 2) alone, or find it built.
     Bed(commands::bed::Args),
+    /// The DEM of an implement in a soil bin: forces, surface, looseness, disturbance.
+    Simulate(commands::simulate::Args),
 }
 
 fn main() {
@@ -47,6 +49,7 @@ fn main() {
         Command::Bench(a) => commands::bench::run(a),
         Command::Tools(a) => commands::tools::run(a),
         Command::Bed(a) => commands::bed::run(a),
+        Command::Simulate(a) => commands::simulate::run(a),
     };
     if let Err(e) = result {
         // One line, naming what was wrong; details of the chain follow on the same line.

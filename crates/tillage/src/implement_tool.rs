@@ -145,6 +145,14 @@ impl ImplementMesh {
     /// The pose that centres the implement across the bin with the
     /// arrangement's origin at world x = `origin_x_m` and every tine at its
     /// design depth.
+    /// Depth of the shallowest tine tip at the working position, m.
+    pub fn shallowest_depth_m(&self) -> f64 {
+        self.tines
+            .iter()
+            .map(|t| -t.tip_local_m.z)
+            .fold(f64::INFINITY, f64::min)
+    }
+
     pub fn working_pose(&self, bin: &BinFrame, origin_x_m: f64) -> Pose {
         let (lo, hi) = self.mesh.bounds();
         Pose::at(DVec3::new(

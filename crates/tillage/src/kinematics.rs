@@ -35,6 +35,25 @@ pub struct Kinematics {
     pub start_margin_m: f64,
     /// Distance from the end wall at which the foremost tine tip stops, m.
     pub end_margin_m: f64,
+    /// Where the implement starts, i.e. how far it descends.
+    pub start: StartReading,
+}
+
+/// Where the implement starts, which fixes how far it descends.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StartReading {
+    /// The shallowest tips (the auxiliaries) `start_clearance_m` above the
+    /// surface, the deeper tines already in the bed (as a particle factory
+    /// fills the bin around the geometry): the implement descends the
+    /// shallowest depth plus the clearance, Z = 28 cm in 1.9 s for the
+    /// paper's optimum, the paper's "ceased descending upon reaching the
+    /// auxiliary subsoiler penetration depth" and its 2-s stable state.
+    #[default]
+    InBed,
+    /// The implement's lowest point `start_clearance_m` above the surface:
+    /// it descends the deepest tine's whole depth (62 cm at H = 60 cm).
+    AboveSurface,
 }
 
 impl Default for Kinematics {
@@ -46,6 +65,7 @@ impl Default for Kinematics {
             start_clearance_m: 0.02,
             start_margin_m: 0.0,
             end_margin_m: 0.0,
+            start: StartReading::InBed,
         }
     }
 }
@@ -172,7 +192,11 @@ pub fn plan(
         .fold(f64::NEG_INFINITY, f64::max);
     // start: rearmost point at the start margin, lowest point at the clearance
     let working = implement.working_pose(bin, k.start_margin_m - lo.x);
-    let lift = k.start_clearance_m - lo.z;
+    let lift = k.start_clearance_m
+        + match k.start {
+            StartReading::AboveSurface => -lo.z,
+            StartReading::InBed => implement.shallowest_depth_m(),
+        };
     let start_pose = Pose::at(working.position_m + DVec3::Z * lift);
     let penetration_s = lift / k.penetration_speed_m_per_s;
     let reference_start_m = start_pose.to_world(r);
@@ -236,6 +260,13 @@ mod tests {
     }
 
     /// A bin long enough for the paper's oblique penetration to 60 cm.
+    fn full_descent() -> Kinematics {
+        Kinematics {
+            start: StartReading::AboveSurface,
+            ..Kinematics::default()
+        }
+    }
+
     const LONG_BIN: BinFrame = BinFrame {
         length_m: 6.0,
         width_m: 2.7,
@@ -245,7 +276,7 @@ mod tests {
     #[test]
     fn every_tine_reaches_its_design_depth_and_the_run_ends_at_the_wall() {
         let imp = optimum();
-        let k = Kinematics::default();
+        let k = full_descent();
         let s = plan(&imp, &LONG_BIN, &k).unwrap();
         let (lo, _) = imp.mesh.bounds();
         // start: lowest point 2 cm above the surface, rearmost at the start wall
@@ -286,7 +317,7 @@ mod tests {
     #[test]
     fn the_engine_runs_the_schedule_to_the_same_positions() {
         let imp = optimum();
-        let s = plan(&imp, &LONG_BIN, &Kinematics::default()).unwrap();
+        let s = plan(&imp, &LONG_BIN, &full_descent()).unwrap();
         let materials = MaterialTable::new(
             vec![Material::new("steel", 7865.0, 2.0e11, 0.3)],
             Interaction::default(),
@@ -318,12 +349,12 @@ mod tests {
     #[test]
     fn the_paper_bin_is_too_short_for_an_oblique_descent_to_60_cm() {
         let imp = optimum();
-        let e = plan(&imp, &BinFrame::PAPER, &Kinematics::default()).unwrap_err();
+        let e = plan(&imp, &BinFrame::PAPER, &full_descent()).unwrap_err();
         assert!(matches!(e, KinematicsError::BinTooShort { .. }), "{e}");
         // a vertical plunge fits
         let plunge = Kinematics {
             forward_speed_while_penetrating_m_per_s: 0.0,
-            ..Kinematics::default()
+            ..full_descent()
         };
         let s = plan(&imp, &BinFrame::PAPER, &plunge).unwrap();
         assert_eq!(s.reference_working_m.x, s.reference_start_m.x);
@@ -342,7 +373,7 @@ mod tests {
             &LONG_BIN,
             &Kinematics {
                 penetration_speed_m_per_s: 0.0,
-                ..Kinematics::default()
+                ..full_descent()
             },
         )
         .unwrap_err();
@@ -350,5 +381,29 @@ mod tests {
             e.to_string().starts_with("penetration_speed_m_per_s"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn in_bed_start_descends_the_auxiliary_depth_and_fits_the_paper_bin() {
+        let imp = optimum();
+        let k = Kinematics::default();
+        assert_eq!(k.start, StartReading::InBed);
+        let s = plan(&imp, &BinFrame::PAPER, &k).unwrap();
+        // 28 cm + 2 cm clearance at 0.15 m/s: the paper's 2-s descent
+        assert!((s.penetration_s - 0.30 / 0.15).abs() < 1e-12);
+        let depth = |pose: &Pose, name: &str| {
+            let (_, tip) = imp
+                .tips_world_m(pose)
+                .into_iter()
+                .find(|(n, _)| n == name)
+                .unwrap();
+            BinFrame::PAPER.depth_m - tip.z
+        };
+        assert!((depth(&s.start_pose, "middle_auxiliary") + 0.02).abs() < 1e-12);
+        assert!((depth(&s.start_pose, "right_broken_line") - 0.30).abs() < 1e-12);
+        let working = s.pose_at(s.penetration_s);
+        assert!((depth(&working, "middle_auxiliary") - 0.28).abs() < 1e-12);
+        assert!((depth(&working, "left_broken_line") - 0.60).abs() < 1e-12);
+        assert!(s.advance_s > 0.0);
     }
 }

@@ -12,6 +12,7 @@ pub mod implement_tool;
 pub mod kinematics;
 pub mod material;
 pub mod measure;
+pub mod run;
 pub mod scenario;
 pub mod tine_mesh;
 pub mod views;

@@ -153,6 +153,13 @@ pub struct ScheduleSection {
     /// The run ends when the implement's foremost point is this far from the far end wall.
     #[serde(default)]
     pub end_clearance_mm: f64,
+    /// `"in_bed"` (default): the shallowest tips start `start_clearance_mm`
+    /// above the surface with the deeper tines already in the bed, so the
+    /// implement descends the auxiliary depth; `"above_surface"`: the lowest
+    /// point starts above the surface and the implement descends the whole
+    /// broken-line depth (docs/tillage.md, "Running a simulation").
+    #[serde(default)]
+    pub start: crate::kinematics::StartReading,
 }
 
 fn descent() -> f64 {
@@ -173,6 +180,7 @@ impl Default for ScheduleSection {
             start_clearance_mm: start_clearance(),
             rear_clearance_mm: start_clearance(),
             end_clearance_mm: 0.0,
+            start: crate::kinematics::StartReading::InBed,
         }
     }
 }
@@ -193,6 +201,9 @@ pub struct OutputsSection {
     /// Folder of the settled beds, reused by later runs with the same inputs.
     #[serde(default = "bed_cache_dir")]
     pub bed_cache_dir: String,
+    /// Interval of the ParaView frames (particles and tines), s; 0 = none.
+    #[serde(default = "frame_interval")]
+    pub frame_interval_s: f64,
 }
 
 fn interval() -> f64 {
@@ -200,6 +211,9 @@ fn interval() -> f64 {
 }
 fn checkpoint_interval() -> f64 {
     0.5
+}
+fn frame_interval() -> f64 {
+    0.25
 }
 fn bed_cache_dir() -> String {
     "out/beds".into()
@@ -212,6 +226,7 @@ impl Default for OutputsSection {
             checkpoint_interval_s: checkpoint_interval(),
             dir: None,
             bed_cache_dir: bed_cache_dir(),
+            frame_interval_s: frame_interval(),
         }
     }
 }
@@ -400,6 +415,13 @@ impl Scenario {
             }
         }
         positive(&["outputs", "interval_s"], self.outputs.interval_s, "s")?;
+        let f = self.outputs.frame_interval_s;
+        if !(f.is_finite() && f >= 0.0) {
+            return Err((
+                at(&["outputs", "frame_interval_s"]),
+                format!("outputs.frame_interval_s = {f} s must be >= 0 (0 = none)"),
+            ));
+        }
         let c = self.outputs.checkpoint_interval_s;
         if !(c.is_finite() && c >= 0.0) {
             return Err((
@@ -643,6 +665,29 @@ impl Scenario {
             top = l.bottom_depth_m;
         }
         m
+    }
+
+    /// The implement's motion as the kinematics planner reads it.
+    pub fn kinematics(&self) -> crate::kinematics::Kinematics {
+        let sc = &self.schedule;
+        crate::kinematics::Kinematics {
+            penetration_speed_m_per_s: sc.descent_speed_m_per_s,
+            forward_speed_m_per_s: sc.forward_speed_m_per_s,
+            forward_speed_while_penetrating_m_per_s: sc.forward_speed_m_per_s,
+            start_clearance_m: sc.start_clearance_mm / 1000.0,
+            start_margin_m: sc.rear_clearance_mm / 1000.0,
+            end_margin_m: sc.end_clearance_mm / 1000.0,
+            start: sc.start,
+        }
+    }
+
+    /// The bin in the implement's world frame (floor at z = 0).
+    pub fn bin_frame(&self) -> crate::implement_tool::BinFrame {
+        crate::implement_tool::BinFrame {
+            length_m: self.bin.length_mm / 1000.0,
+            width_m: self.bin.width_mm / 1000.0,
+            depth_m: self.bin.depth_mm / 1000.0,
+        }
     }
 
     /// What the bed builder needs: materials, bin, scale, seed.

@@ -5,6 +5,7 @@ pub mod bench;
 pub mod calibrate;
 pub mod optimize;
 pub mod predict;
+pub mod simulate;
 pub mod study;
 pub mod sweep;
 pub mod tools;
