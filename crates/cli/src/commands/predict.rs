@@ -6,62 +6,46 @@
 //! built-in defaults < the parameter file's `[reading]` table < command-line flags.
 
 use std::path::PathBuf;
+use std::sync::LazyLock;
 
 use anyhow::{bail, Context, Result};
+
+use clap::builder::PossibleValue;
 use clap::ValueEnum;
 use implement::{Arrangement, Pattern};
 use model::classic::{predict_arrangement, ClassicInputs, ClassicModel};
 use model::paper::{
-    self, ClipScope, Mode, NoInteractionTest, Options, ParameterFile, Parameters,
+    self, ClipScope, Mode, NoInteractionTest, Options, ParameterFile, Parameters, ReadingTable,
     RepeatedDisturbance, TillageDepth, WedgeTop,
 };
 use serde_json::{json, Value};
 
 use super::SOILBIN_VERSION;
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum ModeArg {
-    Paper,
-    Geometric,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
+/// `--model`: the paper's model or one of the classical ones (their names are the
+/// classical model's own command-line names).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ModelArg {
     Paper,
-    Mckyes,
-    Godwin,
-    Asabe,
+    Classic(ClassicModel),
 }
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum InteractionArg {
-    Sin,
-    Cos,
-}
+impl ValueEnum for ModelArg {
+    fn value_variants<'a>() -> &'a [Self] {
+        static ALL: LazyLock<Vec<ModelArg>> = LazyLock::new(|| {
+            std::iter::once(ModelArg::Paper)
+                .chain(ClassicModel::ALL.map(ModelArg::Classic))
+                .collect()
+        });
+        &ALL
+    }
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum WedgeTopArg {
-    ZOverTan,
-    ZTimesTan,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum ClipScopeArg {
-    All,
-    Vertical,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum RepeatedArg {
-    Literal,
-    OrderAware,
-    Softening,
-}
-
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum TillageDepthArg {
-    Deepest,
-    Auxiliary,
+    fn to_possible_value(&self) -> Option<PossibleValue> {
+        match self {
+            ModelArg::Paper => Some(PossibleValue::new("paper")),
+            ModelArg::Classic(m) => m.to_possible_value(),
+        }
+    }
 }
 
 /// Parameter file, grid and reading options of the paper model.
@@ -75,13 +59,13 @@ pub struct ModelArgs {
     pub grid_cm: Option<f64>,
     /// Force mode: paper-literal integration ranges or geometric region labels.
     #[arg(long, value_enum)]
-    pub mode: Option<ModeArg>,
+    pub mode: Option<Mode>,
     /// Reading of Eq. (3).
     #[arg(long = "no-interaction-test", value_enum)]
-    pub no_interaction_test: Option<InteractionArg>,
+    pub no_interaction_test: Option<NoInteractionTest>,
     /// Reading of the wedge's upper surface.
     #[arg(long = "wedge-top", value_enum)]
-    pub wedge_top: Option<WedgeTopArg>,
+    pub wedge_top: Option<WedgeTop>,
     /// Keep the μ printed inside the congestion lateral stress (Eqs. 11-12).
     #[arg(long = "mu-in-congestion-stress", value_name = "BOOL")]
     pub mu_in_congestion_stress: Option<bool>,
@@ -96,10 +80,10 @@ pub struct ModelArgs {
     pub clip_negative: Option<bool>,
     /// Theoretical tillage depth of A_O.
     #[arg(long = "tillage-depth", value_enum)]
-    pub tillage_depth: Option<TillageDepthArg>,
+    pub tillage_depth: Option<TillageDepth>,
     /// How repeated-disturbance terms combine with intact ones (paper mode).
     #[arg(long = "repeated-disturbance", value_enum)]
-    pub repeated_disturbance: Option<RepeatedArg>,
+    pub repeated_disturbance: Option<RepeatedDisturbance>,
     /// Lengthen wedges too short to reach the surface from their tine's depth.
     #[arg(long = "wedge-reaches-surface", value_name = "BOOL")]
     pub wedge_reaches_surface: Option<bool>,
@@ -108,7 +92,7 @@ pub struct ModelArgs {
     pub wedge_length_from_depth: Option<bool>,
     /// Which stresses --clip-negative clips: all, or the vertical (inertia) ones only.
     #[arg(long = "clip-scope", value_enum)]
-    pub clip_scope: Option<ClipScopeArg>,
+    pub clip_scope: Option<ClipScope>,
 }
 
 impl ModelArgs {
@@ -126,61 +110,21 @@ impl ModelArgs {
         if let Some(g) = self.grid_cm {
             o.grid_m = g / 100.0;
         }
-        if let Some(m) = self.mode {
-            o.mode = match m {
-                ModeArg::Paper => Mode::Paper,
-                ModeArg::Geometric => Mode::Geometric,
-            };
-        }
-        if let Some(v) = self.no_interaction_test {
-            o.no_interaction_test = match v {
-                InteractionArg::Sin => NoInteractionTest::Sin,
-                InteractionArg::Cos => NoInteractionTest::Cos,
-            };
-        }
-        if let Some(v) = self.wedge_top {
-            o.wedge_top = match v {
-                WedgeTopArg::ZOverTan => WedgeTop::ZOverTan,
-                WedgeTopArg::ZTimesTan => WedgeTop::ZTimesTan,
-            };
-        }
-        if let Some(v) = self.mu_in_congestion_stress {
-            o.mu_in_congestion_stress = v;
-        }
-        if let Some(v) = self.side_cutting_factor_two {
-            o.side_cutting_factor_two = v;
-        }
-        if let Some(v) = self.congestion_bulking {
-            o.congestion_bulking = v;
-        }
-        if let Some(v) = self.clip_negative {
-            o.clip_negative = v;
-        }
-        if let Some(v) = self.tillage_depth {
-            o.tillage_depth = match v {
-                TillageDepthArg::Deepest => TillageDepth::Deepest,
-                TillageDepthArg::Auxiliary => TillageDepth::Auxiliary,
-            };
-        }
-        if let Some(v) = self.repeated_disturbance {
-            o.repeated_disturbance = match v {
-                RepeatedArg::Literal => RepeatedDisturbance::Literal,
-                RepeatedArg::OrderAware => RepeatedDisturbance::OrderAware,
-                RepeatedArg::Softening => RepeatedDisturbance::Softening,
-            };
-        }
-        if let Some(v) = self.wedge_reaches_surface {
-            o.wedge_reaches_surface = v;
-        }
-        if let Some(v) = self.wedge_length_from_depth {
-            o.wedge_length_from_depth = v;
-        }
-        if let Some(v) = self.clip_scope {
-            o.clip_scope = match v {
-                ClipScopeArg::All => ClipScope::All,
-                ClipScopeArg::Vertical => ClipScope::Vertical,
-            };
-        }
+        let flags = ReadingTable {
+            mode: self.mode,
+            no_interaction_test: self.no_interaction_test,
+            wedge_top: self.wedge_top,
+            mu_in_congestion_stress: self.mu_in_congestion_stress,
+            side_cutting_factor_two: self.side_cutting_factor_two,
+            congestion_bulking: self.congestion_bulking,
+            clip_negative: self.clip_negative,
+            tillage_depth: self.tillage_depth,
+            repeated_disturbance: self.repeated_disturbance,
+            wedge_reaches_surface: self.wedge_reaches_surface,
+            wedge_length_from_depth: self.wedge_length_from_depth,
+            clip_scope: self.clip_scope,
+        };
+        flags.apply(&mut o);
         o.validate(&file.parameters).map_err(anyhow::Error::msg)?;
         Ok((file.parameters, o))
     }
@@ -226,7 +170,7 @@ pub fn run(args: Args) -> Result<()> {
         Arrangement::preset_cm(pattern, args.x, args.y, args.z).map_err(anyhow::Error::msg)?;
     let value = match args.model {
         ModelArg::Paper => paper_json(&args, pattern, &arrangement)?,
-        m => classic_json(&args, pattern, &arrangement, m)?,
+        ModelArg::Classic(m) => classic_json(&args, pattern, &arrangement, m)?,
     };
     if args.json {
         println!("{}", serde_json::to_string_pretty(&value)?);
@@ -330,14 +274,8 @@ fn classic_json(
     args: &Args,
     pattern: Pattern,
     arrangement: &Arrangement,
-    which: ModelArg,
+    model: ClassicModel,
 ) -> Result<Value> {
-    let model = match which {
-        ModelArg::Mckyes => ClassicModel::McKyes,
-        ModelArg::Godwin => ClassicModel::Godwin,
-        ModelArg::Asabe => ClassicModel::Asabe,
-        ModelArg::Paper => bail!("internal: paper model is not classical"),
-    };
     if args.model_args.params.is_some() || args.model_args.mode.is_some() {
         bail!("--params and --mode apply to --model paper only");
     }
@@ -434,4 +372,78 @@ fn table(v: &Value) -> String {
         );
     }
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::Serialize;
+
+    /// Each value's command-line name next to its parameter-file name.
+    fn names<T: ValueEnum + Serialize>() -> Vec<(String, String)> {
+        T::value_variants()
+            .iter()
+            .map(|v| {
+                let cli = v.to_possible_value().unwrap().get_name().to_string();
+                let file = serde_json::to_value(v)
+                    .unwrap()
+                    .as_str()
+                    .unwrap()
+                    .to_string();
+                (cli, file)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn command_line_spellings_are_the_parameter_files_in_kebab_case() {
+        let all = [
+            names::<Mode>(),
+            names::<NoInteractionTest>(),
+            names::<WedgeTop>(),
+            names::<RepeatedDisturbance>(),
+            names::<ClipScope>(),
+            names::<TillageDepth>(),
+            names::<ClassicModel>(),
+        ];
+        for (cli, file) in all.iter().flatten() {
+            assert_eq!(*cli, file.replace('_', "-"), "parameter-file name {file}");
+        }
+        let listed: Vec<String> = all.iter().flatten().map(|(c, _)| c.clone()).collect();
+        for expected in [
+            "z-over-tan",
+            "order-aware",
+            "mckyes",
+            "auxiliary",
+            "vertical",
+        ] {
+            assert!(listed.iter().any(|c| c == expected), "{expected} missing");
+        }
+    }
+
+    #[test]
+    fn model_choice_is_paper_then_the_classical_models() {
+        let models: Vec<String> = ModelArg::value_variants()
+            .iter()
+            .map(|m| m.to_possible_value().unwrap().get_name().to_string())
+            .collect();
+        assert_eq!(models, ["paper", "mckyes", "godwin", "asabe"]);
+        for m in ClassicModel::ALL {
+            assert_eq!(
+                ModelArg::from_str(m.as_str(), false).unwrap(),
+                ModelArg::Classic(m)
+            );
+        }
+        // no per-value help: `--help` keeps its one-line list of values
+        assert!(ModelArg::value_variants().iter().all(|m| m
+            .to_possible_value()
+            .unwrap()
+            .get_help()
+            .is_none()));
+        assert!(RepeatedDisturbance::value_variants().iter().all(|m| m
+            .to_possible_value()
+            .unwrap()
+            .get_help()
+            .is_none()));
+    }
 }

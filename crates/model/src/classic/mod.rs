@@ -39,10 +39,13 @@ pub const GRAVITY_M_PER_S2: f64 = 9.81;
 
 /// Which classical model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum ClassicModel {
-    /// Serialised as `mckyes`, the command-line spelling (snake_case would give `mc_kyes`).
+    /// Serialised as `mckyes`, the command-line spelling (snake_case would give `mc_kyes`,
+    /// kebab-case `mc-kyes`).
     #[serde(rename = "mckyes")]
+    #[cfg_attr(feature = "clap", value(name = "mckyes", help = None::<&str>))]
     McKyes,
     Godwin,
     Asabe,

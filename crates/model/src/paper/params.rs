@@ -255,8 +255,14 @@ impl Parameters {
     }
 }
 
+// With the `clap` feature the option enums below are the command line's own value
+// types (kebab-case names, e.g. `z-over-tan`). A variant's doc comment would become
+// per-value help and turn `--help`'s one-line value list into a long one, so each
+// documented variant resets it with `help = None`.
+
 /// Force mode (§3.5): paper-literal ranges or geometric labels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum Mode {
     Paper,
@@ -265,16 +271,20 @@ pub enum Mode {
 
 /// Eq. (3) reading (§2.4).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum NoInteractionTest {
     /// (L_B + L_A) sin ε ≤ Y.
+    #[cfg_attr(feature = "clap", value(help = None::<&str>))]
     Sin,
     /// L_B cos ε ≤ Y − L_A sin ε (literal).
+    #[cfg_attr(feature = "clap", value(help = None::<&str>))]
     Cos,
 }
 
 /// Upper-surface reading of the wedge (§2.2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum WedgeTop {
     ZOverTan,
@@ -283,12 +293,15 @@ pub enum WedgeTop {
 
 /// How the repeated-disturbance terms (S4, S5) of the paper-mode ranges combine (an [EXT] reading).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum RepeatedDisturbance {
     /// As printed: added on their sub-range on top of the intact term, whatever the order.
+    #[cfg_attr(feature = "clap", value(help = None::<&str>))]
     Literal,
     /// Replace the intact term on their sub-range, and only where the other tine passes first
     /// (a soil element is either intact or pre-loosened; cf. §0.5 item 3).
+    #[cfg_attr(feature = "clap", value(help = None::<&str>))]
     OrderAware,
     /// The printed S4/S5 cutting and friction sub-range terms are not added; instead the soil of
     /// a tine's wedge that a tine of the other kind has already failed (geometric S4/S5, order
@@ -296,26 +309,33 @@ pub enum RepeatedDisturbance {
     /// that pre-loosened part of its x–z projection (the cohesion the intact term counted
     /// there), the tine's cutting force bounded below by zero. Overlap shrinks as the tines move
     /// apart, so this is what makes the draft rise with Y (paper's Discussion, R24).
+    #[cfg_attr(feature = "clap", value(help = None::<&str>))]
     Softening,
 }
 
 /// Which element stresses `clip_negative` clips (an [EXT] reading).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum ClipScope {
     /// σ_x, σ_y and σ_z.
+    #[cfg_attr(feature = "clap", value(help = None::<&str>))]
     All,
     /// σ_z only (the inertia terms); pre-loosened soil may still lower cutting and friction.
+    #[cfg_attr(feature = "clap", value(help = None::<&str>))]
     Vertical,
 }
 
 /// Theoretical tillage depth H_t of A_O (§3.7).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum TillageDepth {
     /// H_t = H, the deepest tine (canonical).
+    #[cfg_attr(feature = "clap", value(help = None::<&str>))]
     Deepest,
     /// H_t = Z, the auxiliary depth.
+    #[cfg_attr(feature = "clap", value(help = None::<&str>))]
     Auxiliary,
 }
 
