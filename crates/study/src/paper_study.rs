@@ -8,14 +8,13 @@
 //! the comparison with the classical narrow-tine models. Everything is computed
 //! first and written afterwards, so a failure leaves no half-written folder.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use implement::{Arrangement, Pattern};
 use model::classic::{self, ClassicInputs, ClassicModel};
 use serde::Serialize;
 
-use crate::optimize::{self, OptimizeResult, OptimizeSpec};
+use crate::optimize::{self, DesignValue, OptimizeResult, OptimizeSpec};
 use crate::plot::{self, BarFigure, XyFigure, XyPanel, XySeries};
 use crate::sweep::{
     self, Axis, DesignModel, DesignPoint, Evaluation, Quantity, StudyError, SweepResult, SweepSpec,
@@ -620,14 +619,6 @@ fn md_escape(s: &str) -> String {
     s.replace('|', "\\|")
 }
 
-fn pass_str(p: Option<bool>) -> &'static str {
-    match p {
-        Some(true) => "pass",
-        Some(false) => "**FAIL**",
-        None => "–",
-    }
-}
-
 impl Check {
     /// "held out", "calibration target" or "info".
     pub fn role_name(&self) -> &'static str {
@@ -892,308 +883,335 @@ impl PaperStudy {
         plot::save(&fig, dir, "profiles")
     }
 
-    /// The Markdown report.
+    /// The Markdown report: [`SUMMARY_TEMPLATE`] filled from [`SummaryContext`].
     pub fn summary_markdown(&self, files: &[PathBuf], dir: &Path) -> String {
-        let mut m = String::new();
-        let o = &self.optimum;
-        let e0 = &self.at_paper_optimum;
-        let (pass, total) = self.held_out_score();
-        let _ = writeln!(m, "# soilbin — the paper's model study\n");
-        let _ = writeln!(
-            m,
-            "soilbin {SOILBIN_VERSION}; parameters: {}; written by `soilbin study paper`.\n",
-            self.parameter_source
-        );
-        let _ = writeln!(
-            m,
-            "This folder reproduces, with soilbin's reconstruction of the analytic prediction model of \
-             Liu et al. (2025, *Agriculture* 15(17) 1885), the design study of that paper for a five-tine \
-             subsoiler: two broken-line tines working 60 cm deep and three winged auxiliary tines, \
-             arranged as a **W** (all auxiliaries lead the broken-line tines by X), a **V** (middle \
-             auxiliary trails) or a **∧** (written A; side auxiliaries trail). X is the longitudinal \
-             spacing, Y the lateral spacing between each auxiliary and its broken-line neighbour, Z the \
-             working depth of the auxiliaries. The model predicts the total draft force F, the soil \
-             looseness P (heave area over the theoretical tilled section), the furrow width and the \
-             disturbed cross-section. The paper's figures are images whose values are not available, so \
-             the checks below test the *trends* and the one optimum it reports in numbers. The calibration \
-             (`soilbin calibrate`, paper-model.md §7.5) fits the model's free parameters to four targets \
-             only (rows marked *calibration target*; the line above says whether this parameter set went \
-             through it); every *held-out* check is a genuine test of the reconstruction, and a failure is a finding, not a \
-             bug to tune away.\n"
-        );
-        let _ = writeln!(m, "## Headline\n");
-        let _ = writeln!(
-            m,
-            "- At the paper's optimum (W, X = 42.6, Y = 39.7, Z = 27.8 cm) the model gives F = {} \
-             (paper 30.503 kN) and P = {:.2} % (paper 11.77 %).",
-            kn(e0.draft_n),
-            e0.looseness_pct
-        );
-        let _ = writeln!(
-            m,
-            "- Our desirability optimum over X 30–50, Y 35–55, Z 20–40 cm is X = {:.2}, Y = {:.2}, \
-             Z = {:.2} cm with F = {} and P = {:.2} % (d = {:.3}).",
-            o.optimum.x_cm,
-            o.optimum.y_cm,
-            o.optimum.z_cm,
-            kn(o.optimum.draft_n),
-            o.optimum.looseness_pct,
-            o.desirability
-        );
-        let _ = writeln!(
-            m,
-            "- Held-out checks passed: **{pass} of {total}** (table below).\n"
-        );
+        let context = SummaryContext::new(self, files, dir);
+        summary_environment()
+            .get_template(SUMMARY_TEMPLATE_NAME)
+            .and_then(|t| t.render(minijinja::value::Serde(&context)))
+            .expect("the embedded summary template renders any study")
+    }
+}
 
-        let _ = writeln!(m, "## 1. Pattern comparison (Fig. 10 analog)\n");
-        let _ = writeln!(m, "X = Y = 35 cm, Z = 30 cm.\n");
-        let _ = writeln!(m, "| pattern | draft F (kN) | looseness P (%) | furrow width (cm) | disturbed area (cm²) |");
-        let _ = writeln!(m, "|---|---:|---:|---:|---:|");
-        for (p, e) in &self.patterns {
-            let _ = writeln!(
-                m,
-                "| {} | {:.3} | {:.2} | {:.1} | {:.0} |",
-                if *p == Pattern::A {
+/// The report's prose and table layout; the numbers come from [`SummaryContext`].
+pub const SUMMARY_TEMPLATE: &str = include_str!("../templates/summary.md.j2");
+const SUMMARY_TEMPLATE_NAME: &str = "summary.md.j2";
+
+/// The template engine with the report's filters: `fixed(n)` (n decimals, Rust's
+/// `{:.n}`), `plain` (Rust's `{}` for a float, so 30.0 prints `30`, as the report's
+/// levels and settings always did) and `md` (escape `|` inside a table cell).
+fn summary_environment() -> minijinja::Environment<'static> {
+    let mut env = minijinja::Environment::new();
+    env.set_syntax(
+        minijinja::syntax::SyntaxConfig::builder()
+            .trim_blocks(true)
+            .lstrip_blocks(true)
+            .keep_trailing_newline(true)
+            .build()
+            .expect("default delimiters"),
+    );
+    env.set_auto_escape_callback(|_| minijinja::AutoEscape::None);
+    env.set_undefined_behavior(minijinja::UndefinedBehavior::Strict);
+    env.add_filter("fixed", |v: f64, digits: usize| format!("{v:.digits$}"));
+    env.add_filter("plain", |v: f64| format!("{v}"));
+    env.add_filter("md", |v: String| md_escape(&v));
+    env.add_template(SUMMARY_TEMPLATE_NAME, SUMMARY_TEMPLATE)
+        .expect("the embedded summary template parses");
+    env
+}
+
+/// One design's totals in the report's units.
+#[derive(Debug, Clone, Serialize)]
+struct DesignCells {
+    x_cm: f64,
+    y_cm: f64,
+    z_cm: f64,
+    draft_kn: f64,
+    looseness_pct: f64,
+}
+
+impl From<&DesignValue> for DesignCells {
+    fn from(v: &DesignValue) -> Self {
+        DesignCells {
+            x_cm: v.x_cm,
+            y_cm: v.y_cm,
+            z_cm: v.z_cm,
+            draft_kn: v.draft_n / 1000.0,
+            looseness_pct: v.looseness_pct,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct EvaluationCells {
+    draft_kn: f64,
+    looseness_pct: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct PatternCells {
+    label: String,
+    draft_kn: f64,
+    looseness_pct: f64,
+    furrow_width_cm: f64,
+    disturbance_area_cm2: f64,
+}
+
+/// A design's total and per-tine drafts, in the order of the table's tine columns
+/// (`None` where the design has no such tine).
+#[derive(Debug, Clone, Serialize)]
+struct PerTineCells {
+    label: String,
+    draft_kn: f64,
+    tine_draft_kn: Vec<Option<f64>>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct TineCells {
+    name: String,
+    cutting_kn: f64,
+    friction_kn: f64,
+    inertia_kn: f64,
+    draft_kn: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct SweepLevelCells {
+    sweep: &'static str,
+    level_cm: f64,
+    draft_kn: f64,
+    looseness_pct: f64,
+    disturbance_area_cm2: f64,
+    max_heave_cm: f64,
+}
+
+/// The optimiser's settings, as the method paragraph states them.
+#[derive(Debug, Clone, Serialize)]
+struct MethodCells {
+    scan_step_cm: f64,
+    scan_designs: usize,
+    tolerance_cm: f64,
+    refine_starts: usize,
+    weight_draft: f64,
+    weight_looseness: f64,
+    population: usize,
+    generations: usize,
+    seed: u64,
+    evaluations: usize,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct CheckCells {
+    id: String,
+    role: &'static str,
+    statement: String,
+    criterion: String,
+    measured: String,
+    pass: Option<bool>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct ClassicCell {
+    draft_kn: Option<f64>,
+    draft_low_kn: Option<f64>,
+    draft_high_kn: Option<f64>,
+    error: Option<String>,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct ClassicCells {
+    design: String,
+    x_cm: f64,
+    y_cm: f64,
+    z_cm: f64,
+    paper_model_draft_kn: f64,
+    mckyes: Option<ClassicCell>,
+    godwin: Option<ClassicCell>,
+    asabe: Option<ClassicCell>,
+}
+
+/// Everything `summary.md` shows, in the units the report prints (kN, cm, cm², %).
+#[derive(Debug, Clone, Serialize)]
+pub struct SummaryContext {
+    version: &'static str,
+    parameter_source: String,
+    at_paper_optimum: EvaluationCells,
+    optimum: DesignCells,
+    desirability: f64,
+    held_out_passed: usize,
+    held_out_total: usize,
+    patterns: Vec<PatternCells>,
+    tine_names: Vec<String>,
+    designs: Vec<PerTineCells>,
+    optimum_tines: Vec<TineCells>,
+    sweep_levels: Vec<SweepLevelCells>,
+    method: MethodCells,
+    best_scan: DesignCells,
+    pareto_designs: usize,
+    pareto_selection: Vec<DesignCells>,
+    checks: Vec<CheckCells>,
+    classic: Vec<ClassicCells>,
+    files: Vec<String>,
+}
+
+impl SummaryContext {
+    /// The report's data for `study`; `files` are listed relative to `dir`.
+    pub fn new(study: &PaperStudy, files: &[PathBuf], dir: &Path) -> Self {
+        let o = &study.optimum;
+        let e0 = &study.at_paper_optimum;
+        let (held_out_passed, held_out_total) = study.held_out_score();
+        let patterns = study
+            .patterns
+            .iter()
+            .map(|(p, e)| PatternCells {
+                label: if *p == Pattern::A {
                     "∧ (A)".to_string()
                 } else {
                     p.to_string()
                 },
-                e.draft_n / 1000.0,
-                e.looseness_pct,
-                e.furrow_width_m * 100.0,
-                e.disturbance_area_m2 * 1e4
-            );
-        }
-        let _ = writeln!(m, "\n![pattern comparison](patterns.png)\n");
-        let _ = writeln!(m, "Draft per tine (kN), the three patterns at the baseline and W at the paper's optimum:\n");
-        let mut designs: Vec<(String, &Evaluation)> = self
+                draft_kn: e.draft_n / 1000.0,
+                looseness_pct: e.looseness_pct,
+                furrow_width_cm: e.furrow_width_m * 100.0,
+                disturbance_area_cm2: e.disturbance_area_m2 * 1e4,
+            })
+            .collect();
+        let tine_names: Vec<String> = e0.tines.iter().map(|t| t.name.clone()).collect();
+        let mut per_design: Vec<(String, &Evaluation)> = study
             .patterns
             .iter()
             .map(|(p, e)| (format!("{p} at 35/35/30"), e))
             .collect();
-        designs.push(("W at 42.6/39.7/27.8".into(), &self.at_paper_optimum));
-        let names: Vec<String> = self
-            .at_paper_optimum
+        per_design.push(("W at 42.6/39.7/27.8".into(), e0));
+        let designs = per_design
+            .into_iter()
+            .map(|(label, e)| PerTineCells {
+                label,
+                draft_kn: e.draft_n / 1000.0,
+                tine_draft_kn: tine_names
+                    .iter()
+                    .map(|n| {
+                        e.tines
+                            .iter()
+                            .find(|t| &t.name == n)
+                            .map(|t| t.draft_n / 1000.0)
+                    })
+                    .collect(),
+            })
+            .collect();
+        let optimum_tines = e0
             .tines
             .iter()
-            .map(|t| t.name.clone())
+            .map(|t| TineCells {
+                name: t.name.clone(),
+                cutting_kn: t.cutting_n / 1000.0,
+                friction_kn: t.friction_n / 1000.0,
+                inertia_kn: t.inertia_n / 1000.0,
+                draft_kn: t.draft_n / 1000.0,
+            })
             .collect();
-        let _ = writeln!(m, "| design | total | {} |", names.join(" | "));
-        let _ = writeln!(m, "|---|---:|{}", "---:|".repeat(names.len()));
-        for (label, e) in &designs {
-            let cells: Vec<String> = names
-                .iter()
-                .map(|n| {
-                    e.tines
-                        .iter()
-                        .find(|t| &t.name == n)
-                        .map_or("–".into(), |t| format!("{:.3}", t.draft_n / 1000.0))
-                })
-                .collect();
-            let _ = writeln!(
-                m,
-                "| {label} | {:.3} | {} |",
-                e.draft_n / 1000.0,
-                cells.join(" | ")
-            );
-        }
-        let _ = writeln!(m, "\nAt the paper's optimum, each tine's draft split into cutting, friction and inertia (kN):\n");
-        let _ = writeln!(m, "| tine | cutting | friction | inertia | draft |");
-        let _ = writeln!(m, "|---|---:|---:|---:|---:|");
-        for t in &self.at_paper_optimum.tines {
-            let _ = writeln!(
-                m,
-                "| {} | {:.3} | {:.3} | {:.3} | {:.3} |",
-                t.name,
-                t.cutting_n / 1000.0,
-                t.friction_n / 1000.0,
-                t.inertia_n / 1000.0,
-                t.draft_n / 1000.0
-            );
-        }
-        let _ = writeln!(m);
-
-        let _ = writeln!(m, "## 2. One-factor sweeps (Fig. 12 analogs)\n");
-        let _ = writeln!(
-            m,
-            "W pattern, 1 cm steps: (a) X 30–50 cm at Y = 35, Z = 30; (b) Y 35–55 cm at X = 40, Z = 30; \
-             (c) Z 20–40 cm at X = 40, Y = 45. Values at the paper's levels (R26):\n"
-        );
-        let _ = writeln!(m, "| sweep | level (cm) | draft F (kN) | looseness P (%) | disturbed area (cm²) | largest heave (cm) |");
-        let _ = writeln!(m, "|---|---:|---:|---:|---:|---:|");
+        let mut sweep_levels = Vec::new();
         for (r, name, levels) in [
-            (&self.sweep_x, "X", [30.0, 40.0, 50.0]),
-            (&self.sweep_y, "Y", [35.0, 45.0, 55.0]),
-            (&self.sweep_z, "Z", [20.0, 30.0, 40.0]),
+            (&study.sweep_x, "X", [30.0, 40.0, 50.0]),
+            (&study.sweep_y, "Y", [35.0, 45.0, 55.0]),
+            (&study.sweep_z, "Z", [20.0, 30.0, 40.0]),
         ] {
             let s = series(r);
             for l in levels {
                 let e = at(&s, l);
-                let _ = writeln!(
-                    m,
-                    "| {name} | {l} | {:.3} | {:.2} | {:.0} | {:.2} |",
-                    e.draft_n / 1000.0,
-                    e.looseness_pct,
-                    e.disturbance_area_m2 * 1e4,
-                    e.max_heave_m * 100.0
-                );
+                sweep_levels.push(SweepLevelCells {
+                    sweep: name,
+                    level_cm: l,
+                    draft_kn: e.draft_n / 1000.0,
+                    looseness_pct: e.looseness_pct,
+                    disturbance_area_cm2: e.disturbance_area_m2 * 1e4,
+                    max_heave_cm: e.max_heave_m * 100.0,
+                });
             }
         }
-        let _ = writeln!(
-            m,
-            "\n![X sweep](sweep_x.png)\n\n![Y sweep](sweep_y.png)\n\n![Z sweep](sweep_z.png)\n"
-        );
-        let _ = writeln!(
-            m,
-            "## 3. Disturbance profiles (Fig. 13 analog)\n\n![profiles](profiles.png)\n"
-        );
-
-        let _ = writeln!(m, "## 4. Optimum and Pareto front\n");
-        let _ = writeln!(
-            m,
-            "Method: a {} cm grid scan of the box ({} designs), then bounded Nelder–Mead (tolerance {} cm) \
-             from the {} best scan points on the desirability d = d_F^{{w_F/(w_F+w_P)}} · d_P^{{w_P/(w_F+w_P)}} \
-             with d_F = (F_max − F)/(F_max − F_min), d_P = (P − P_min)/(P_max − P_min) over the scan \
-             (weights w_F = {}, w_P = {}: d = √(d_F d_P)); the Pareto front from NSGA-II ({} designs × {} \
-             generations, seed {}) merged with the scan. {} model evaluations.\n",
-            o.spec.scan_step_cm,
-            o.scan.len(),
-            o.spec.tolerance_cm,
-            o.spec.refine_starts,
-            o.spec.weights.draft,
-            o.spec.weights.looseness,
-            o.spec.nsga.population,
-            o.spec.nsga.generations,
-            o.spec.nsga.seed,
-            o.evaluations
-        );
-        let _ = writeln!(m, "| | X (cm) | Y (cm) | Z (cm) | F (kN) | P (%) |");
-        let _ = writeln!(m, "|---|---:|---:|---:|---:|---:|");
-        let _ = writeln!(
-            m,
-            "| paper's optimum, as reported | 42.6 | 39.7 | 27.8 | 30.503 | 11.77 |\n\
-             | paper's optimum, this model | 42.6 | 39.7 | 27.8 | {:.3} | {:.2} |\n\
-             | best scan point | {:.1} | {:.1} | {:.1} | {:.3} | {:.2} |\n\
-             | desirability optimum | {:.2} | {:.2} | {:.2} | {:.3} | {:.2} |",
-            e0.draft_n / 1000.0,
-            e0.looseness_pct,
-            o.best_scan.x_cm,
-            o.best_scan.y_cm,
-            o.best_scan.z_cm,
-            o.best_scan.draft_n / 1000.0,
-            o.best_scan.looseness_pct,
-            o.optimum.x_cm,
-            o.optimum.y_cm,
-            o.optimum.z_cm,
-            o.optimum.draft_n / 1000.0,
-            o.optimum.looseness_pct
-        );
-        let _ = writeln!(
-            m,
-            "\nThe front has {} non-dominated designs (all in `pareto.csv`); from lowest draft to highest \
-             looseness, a selection:\n",
-            o.pareto.len()
-        );
-        let _ = writeln!(m, "| X (cm) | Y (cm) | Z (cm) | F (kN) | P (%) |");
-        let _ = writeln!(m, "|---:|---:|---:|---:|---:|");
+        // Up to 8 front designs spread evenly from the lowest draft to the highest looseness.
         let n = o.pareto.len();
         let k = n.min(8);
         let mut picked: Vec<usize> = (0..k)
             .map(|i| if k > 1 { i * (n - 1) / (k - 1) } else { 0 })
             .collect();
         picked.dedup();
-        for i in picked {
-            let v = o.pareto[i];
-            let _ = writeln!(
-                m,
-                "| {:.2} | {:.2} | {:.2} | {:.3} | {:.2} |",
-                v.x_cm,
-                v.y_cm,
-                v.z_cm,
-                v.draft_n / 1000.0,
-                v.looseness_pct
-            );
-        }
-        let _ = writeln!(m, "\n![Pareto front](pareto.png)\n");
-
-        let _ = writeln!(m, "## 5. Checks against the paper (paper-model.md §7.4)\n");
-        let _ = writeln!(
-            m,
-            "| id | role | the paper says | criterion | this model | result |"
-        );
-        let _ = writeln!(m, "|---|---|---|---|---|---|");
-        for c in &self.checks {
-            let _ = writeln!(
-                m,
-                "| {} | {} | {} | {} | {} | {} |",
-                c.id,
-                c.role.as_str(),
-                md_escape(&c.statement),
-                md_escape(&c.criterion),
-                md_escape(&c.measured),
-                pass_str(c.pass)
-            );
-        }
-        let _ = writeln!(m);
-
-        let _ = writeln!(m, "## 6. Classical narrow-tine models\n");
-        if self.classic.is_empty() {
-            let _ = writeln!(m, "Not run.\n");
-        } else {
-            let _ = writeln!(
-                m,
-                "Each tine evaluated alone by McKyes–Ali, Godwin–O'Dogherty and ASABE D497 (with its ± band) \
-                 and summed, i.e. without any interaction between tines; the paper's model includes the \
-                 interactions. Inputs: the classical models' defaults for the paper's soil (see \
-                 docs/classical-models.md).\n"
-            );
-            let _ = writeln!(m, "| design | X, Y, Z (cm) | paper model (kN) | McKyes–Ali (kN) | Godwin–O'Dogherty (kN) | ASABE D497 (kN) |");
-            let _ = writeln!(m, "|---|---|---:|---:|---:|---:|");
-            for r in &self.classic {
-                let cell = |name: &str| match r.models.iter().find(|e| e.model == name) {
-                    Some(ClassicEntry {
-                        draft_n: Some(d),
-                        draft_low_n: Some(lo),
-                        draft_high_n: Some(hi),
-                        ..
-                    }) => {
-                        format!("{:.3} ({:.3}–{:.3})", d / 1000.0, lo / 1000.0, hi / 1000.0)
-                    }
-                    Some(ClassicEntry {
-                        draft_n: Some(d), ..
-                    }) => format!("{:.3}", d / 1000.0),
-                    Some(ClassicEntry { error: Some(e), .. }) => format!("error: {}", md_escape(e)),
-                    _ => "–".into(),
+        let checks = study
+            .checks
+            .iter()
+            .map(|c| CheckCells {
+                id: c.id.clone(),
+                role: c.role.as_str(),
+                statement: c.statement.clone(),
+                criterion: c.criterion.clone(),
+                measured: c.measured.clone(),
+                pass: c.pass,
+            })
+            .collect();
+        let classic = study
+            .classic
+            .iter()
+            .map(|r| {
+                let cell = |name: &str| {
+                    r.models
+                        .iter()
+                        .find(|e| e.model == name)
+                        .map(|e| ClassicCell {
+                            draft_kn: e.draft_n.map(|v| v / 1000.0),
+                            draft_low_kn: e.draft_low_n.map(|v| v / 1000.0),
+                            draft_high_kn: e.draft_high_n.map(|v| v / 1000.0),
+                            error: e.error.clone(),
+                        })
                 };
-                let _ = writeln!(
-                    m,
-                    "| {} | {:.1}, {:.1}, {:.1} | {:.3} | {} | {} | {} |",
-                    r.design,
-                    r.x_cm,
-                    r.y_cm,
-                    r.z_cm,
-                    r.paper_model_draft_n / 1000.0,
-                    cell("mckyes"),
-                    cell("godwin"),
-                    cell("asabe")
-                );
-            }
-            let _ = writeln!(m);
+                ClassicCells {
+                    design: r.design.clone(),
+                    x_cm: r.x_cm,
+                    y_cm: r.y_cm,
+                    z_cm: r.z_cm,
+                    paper_model_draft_kn: r.paper_model_draft_n / 1000.0,
+                    mckyes: cell(ClassicModel::McKyes.as_str()),
+                    godwin: cell(ClassicModel::Godwin.as_str()),
+                    asabe: cell(ClassicModel::Asabe.as_str()),
+                }
+            })
+            .collect();
+        SummaryContext {
+            version: SOILBIN_VERSION,
+            parameter_source: study.parameter_source.clone(),
+            at_paper_optimum: EvaluationCells {
+                draft_kn: e0.draft_n / 1000.0,
+                looseness_pct: e0.looseness_pct,
+            },
+            optimum: DesignCells::from(&o.optimum),
+            desirability: o.desirability,
+            held_out_passed,
+            held_out_total,
+            patterns,
+            tine_names,
+            designs,
+            optimum_tines,
+            sweep_levels,
+            method: MethodCells {
+                scan_step_cm: o.spec.scan_step_cm,
+                scan_designs: o.scan.len(),
+                tolerance_cm: o.spec.tolerance_cm,
+                refine_starts: o.spec.refine_starts,
+                weight_draft: o.spec.weights.draft,
+                weight_looseness: o.spec.weights.looseness,
+                population: o.spec.nsga.population,
+                generations: o.spec.nsga.generations,
+                seed: o.spec.nsga.seed,
+                evaluations: o.evaluations,
+            },
+            best_scan: DesignCells::from(&o.best_scan),
+            pareto_designs: n,
+            pareto_selection: picked.into_iter().map(|i| (&o.pareto[i]).into()).collect(),
+            checks,
+            classic,
+            files: files
+                .iter()
+                .map(|f| f.strip_prefix(dir).unwrap_or(f).display().to_string())
+                .collect(),
         }
-
-        let _ = writeln!(m, "## Files\n");
-        for f in files {
-            let rel = f.strip_prefix(dir).unwrap_or(f);
-            let _ = writeln!(m, "- `{}`", rel.display());
-        }
-        let _ = writeln!(m, "- `summary.md` (this file)");
-        let _ = writeln!(
-            m,
-            "\nCSV columns carry their unit in the name (`_n` newton, `_cm`, `_cm2`, `_pct`); per-tine columns \
-             are `<tine>_draft_n`, `<tine>_cutting_n`, `<tine>_friction_n`, `<tine>_inertia_n`. The run is \
-             deterministic: the same soilbin version and parameters give the same files."
-        );
-        m
     }
 }
 
@@ -1279,6 +1297,21 @@ mod tests {
         assert_eq!(json["soilbin_version"], SOILBIN_VERSION);
         let md = std::fs::read_to_string(dir.join("summary.md")).unwrap();
         assert!(md.contains(SOILBIN_VERSION) && md.contains("| R13 |") && md.contains("McKyes"));
+        // the template's structure, not just its text: one row per check and per
+        // classical design, no tag left unrendered, the empty branch of section 6
+        assert!(!md.contains("{{") && !md.contains("{%") && md.ends_with("same files.\n"));
+        let rows = |md: &str, prefix: &str| md.lines().filter(|l| l.starts_with(prefix)).count();
+        for c in &s.checks {
+            assert_eq!(rows(&md, &format!("| {} | ", c.id)), 1, "{}", c.id);
+        }
+        assert!(md.contains(&format!(
+            "The front has {} non-dominated",
+            s.optimum.pareto.len()
+        )));
+        let mut bare = s.clone();
+        bare.classic.clear();
+        let md = bare.summary_markdown(&files, &dir);
+        assert!(md.contains("## 6. Classical narrow-tine models\n\nNot run.\n\n## Files\n"));
         if std::env::var_os("SOILBIN_KEEP_TEST_OUTPUT").is_none() {
             std::fs::remove_dir_all(&dir).ok();
         } else {
