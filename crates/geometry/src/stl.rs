@@ -201,6 +201,14 @@ fn read_binary<R: Read>(
     Ok(())
 }
 
+/// At most 40 characters of a token, so an error quoting it stays one short line.
+fn clip(token: &str) -> String {
+    match token.char_indices().nth(40) {
+        Some((i, _)) => format!("{}…", &token[..i]),
+        None => token.to_string(),
+    }
+}
+
 #[derive(Clone, Copy, PartialEq)]
 enum State {
     Outside,
@@ -250,7 +258,10 @@ fn read_ascii<R: BufRead>(
                     .next()
                     .ok_or_else(|| syntax(line_no, format!("{what}: expected 3 numbers")))?;
                 *xi = t.parse::<f64>().map_err(|_| {
-                    syntax(line_no, format!("{what}: cannot parse `{t}` as a number"))
+                    syntax(
+                        line_no,
+                        format!("{what}: cannot parse `{}` as a number", clip(t)),
+                    )
                 })?;
             }
             Ok::<DVec3, MeshError>(DVec3::from_array(x))
@@ -316,7 +327,7 @@ fn read_ascii<R: BufRead>(
                 };
                 return Err(syntax(
                     line_no,
-                    format!("expected {expected}, found `{first}`"),
+                    format!("expected {expected}, found `{}`", clip(first)),
                 ));
             }
         };
