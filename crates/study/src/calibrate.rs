@@ -95,9 +95,22 @@ impl Targets {
         let text = std::fs::read_to_string(path).map_err(|e| {
             CalibrationError::Invalid(format!("cannot read targets file {}: {e}", path.display()))
         })?;
-        Ok(paper::parse_toml(&text, &path.display().to_string())?)
+        Self::parse(&text, &path.display().to_string())
+    }
+
+    /// Parse and check targets-file text; `origin` names the file in errors. A file that
+    /// parses but asks for something the calibration cannot do (a bad pattern, an
+    /// empty window, a sweep of too many points) is refused here, naming the target.
+    pub fn parse(text: &str, origin: &str) -> Result<Self, CalibrationError> {
+        let targets: Targets = paper::parse_toml(text, origin)?;
+        prepare(&targets).map_err(|e| CalibrationError::Invalid(format!("{origin}: {e}")))?;
+        Ok(targets)
     }
 }
+
+/// Most points an X sweep of a `draft_argmin_x` target may have: each is one model
+/// evaluation per objective evaluation, and the count comes from the file.
+pub const MAX_SWEEP_POINTS: usize = 1000;
 
 /// Settings of a calibration run (recorded in the output file).
 #[derive(Debug, Clone, Copy, Serialize, Deserialize)]
@@ -199,6 +212,15 @@ fn prepare(targets: &Targets) -> Result<Vec<Prepared>, CalibrationError> {
             "targets file has no [[target]]".into(),
         ));
     }
+    let finite = |name: &str, field: &str, v: f64| {
+        if v.is_finite() {
+            Ok(())
+        } else {
+            Err(CalibrationError::Invalid(format!(
+                "target `{name}`: {field} must be a finite number, got {v}"
+            )))
+        }
+    };
     let positive = |name: &str, field: &str, v: f64| {
         if v.is_finite() && v > 0.0 {
             Ok(())
@@ -254,6 +276,7 @@ fn prepare(targets: &Targets) -> Result<Vec<Prepared>, CalibrationError> {
                 scale,
             } => {
                 positive(name, "scale", *scale)?;
+                finite(name, "min_relative_gap", *min_relative_gap)?;
                 if patterns.len() < 2 {
                     return Err(CalibrationError::Invalid(format!(
                         "target `{name}`: patterns needs at least two entries"
@@ -283,12 +306,28 @@ fn prepare(targets: &Targets) -> Result<Vec<Prepared>, CalibrationError> {
             } => {
                 positive(name, "scale", *scale)?;
                 positive(name, "step_cm", *step_cm)?;
+                for (field, v) in [
+                    ("from_cm", *from_cm),
+                    ("to_cm", *to_cm),
+                    ("window_cm[0]", window_cm[0]),
+                    ("window_cm[1]", window_cm[1]),
+                    ("min_relative_gap", *min_relative_gap),
+                ] {
+                    finite(name, field, v)?;
+                }
                 if to_cm <= from_cm || window_cm[1] < window_cm[0] {
                     return Err(CalibrationError::Invalid(format!(
                         "target `{name}`: empty sweep or window"
                     )));
                 }
-                let n = ((to_cm - from_cm) / step_cm + 1e-9).floor() as usize + 1;
+                // finite here (bounds finite, step > 0) or +inf on overflow, never NaN
+                let steps = (to_cm - from_cm) / step_cm + 1e-9;
+                if steps >= MAX_SWEEP_POINTS as f64 {
+                    return Err(CalibrationError::Invalid(format!(
+                        "target `{name}`: the sweep from {from_cm} to {to_cm} cm in steps of {step_cm} cm has more than {MAX_SWEEP_POINTS} points"
+                    )));
+                }
+                let n = steps.floor() as usize + 1;
                 let xs: Vec<f64> = (0..n).map(|i| from_cm + i as f64 * step_cm).collect();
                 if !xs.iter().any(|x| *x >= window_cm[0] && *x <= window_cm[1]) {
                     return Err(CalibrationError::Invalid(format!(
