@@ -3,7 +3,7 @@
 //! by the contact stage.
 
 use super::j_side::{build_j_side, J_SIDE_CHUNK};
-use super::{ContactList, PairEntry, WallEntry};
+use super::list::{ContactList, PairEntry, WallEntry};
 
 /// Where each particle's contacts sit, for the fixed-order gather. The pair
 /// list is grouped by body i (candidates are pushed particle by particle) and the

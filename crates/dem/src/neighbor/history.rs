@@ -6,8 +6,8 @@ use std::mem::MaybeUninit;
 
 use glam::DVec3;
 
+use super::list::{PairEntry, WallEntry};
 use super::scan::ChunkOut;
-use super::{PairEntry, WallEntry};
 use crate::contact::StoredHistory;
 
 /// History source: no old contact of the same two bodies.

@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::{headroom, overwritten, PairEntry};
+use super::list::{headroom, overwritten, PairEntry};
 
 /// log2 of the length of a contact block: the contact stage runs one task per
 /// block of consecutive particles (store order). The length depends only on

@@ -6,7 +6,7 @@ use glam::DVec3;
 
 use super::grid::{Grid, SortedView, PAD, STENCIL_ROWS};
 use super::history::{OldList, NO_SOURCE};
-use super::{PairEntry, WallEntry};
+use super::list::{PairEntry, WallEntry};
 use crate::wall::Wall;
 
 /// What one candidate chunk found, in slot order.

@@ -1,11 +1,14 @@
 //! Neighbour search against a brute-force search, and the history carry-over
 //! and adjacency it leaves behind.
 
+use glam::DVec3;
+
 use super::grid::Grid;
 use super::history::OldList;
 use super::j_side::{J_BUFFERED, NO_SLOT};
 use super::scan::{scan_chunk_with, ChunkOut, ScanInput};
 use super::*;
+use crate::contact::StoredHistory;
 use crate::material::{Interaction, Material, MaterialTable};
 use crate::particles::{ParticleStore, SphereSpec};
 use crate::wall::{box_walls, Wall};
