@@ -4,7 +4,7 @@ use glam::DVec3;
 
 use geometry::ClumpTemplate;
 
-use super::Insertion;
+use super::spec::Insertion;
 use crate::clump::ClumpSpec;
 use crate::error::{DemError, Result};
 use crate::particles::SphereSpec;

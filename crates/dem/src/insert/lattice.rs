@@ -7,7 +7,7 @@ use rand::RngExt;
 use rand_pcg::Pcg64;
 
 use super::random::orientation_for;
-use super::{Amount, InsertSpec, Placement};
+use super::spec::{Amount, InsertSpec, Placement};
 use crate::error::{DemError, Result};
 
 pub(super) fn lattice(

@@ -7,7 +7,7 @@ use rand_pcg::Pcg64;
 
 use geometry::ClumpTemplate;
 
-use super::{Amount, InsertSpec, Placement};
+use super::spec::{Amount, InsertSpec, Placement};
 use crate::error::{DemError, Result};
 
 /// Uniform on SO(3) (Shoemake's subgroup algorithm).

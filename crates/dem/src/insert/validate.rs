@@ -1,6 +1,6 @@
 //! The checks of an insertion spec, and the number of particles per class.
 
-use super::{Amount, FractionBasis, InsertSpec, Method};
+use super::spec::{Amount, FractionBasis, InsertSpec, Method};
 use crate::error::{DemError, Result};
 
 /// Densest packing of equal spheres (Kepler): no target above it is possible.
