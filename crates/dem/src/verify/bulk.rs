@@ -6,7 +6,7 @@ use glam::DVec3;
 use rand::RngExt;
 use rand::SeedableRng;
 
-use super::Check;
+use super::check::Check;
 use crate::checkpoint;
 use crate::material::{Interaction, Material, MaterialTable};
 use crate::particles::SphereSpec;

@@ -11,7 +11,7 @@ use glam::{DMat3, DQuat, DVec3};
 
 use geometry::{ClumpTemplate, TriangleMesh};
 
-use super::Check;
+use super::check::Check;
 use crate::checkpoint;
 use crate::clump::ClumpSpec;
 use crate::material::{Interaction, Material, MaterialTable};
@@ -372,7 +372,7 @@ pub fn clump_drop() -> Vec<Check> {
     let q = DQuat::from_rotation_arc(axis_body, DVec3::Z);
     let table = one_material(e, 0.5);
     let mass = 2500.0 * tpl.volume_m3;
-    let (_, _, tc) = super::impact::hertz_impact(table.pair(0, 1).effective_modulus_pa, r, mass, v);
+    let (_, _, tc) = super::scenes::hertz_impact(table.pair(0, 1).effective_modulus_pa, r, mass, v);
     let dt = tc / 1000.0;
     // first touch inside a step (see verify::mesh::mesh_plane_bounce)
     let gap = 3.37 * v * dt;
@@ -458,8 +458,9 @@ fn differing_bytes(a: &[u8], b: &[u8]) -> f64 {
 /// checkpoint at step 250 (the tool is in its second segment, in contact),
 /// resume to 400, against 400 straight; and 1 vs 2 threads.
 pub fn determinism_clumps_tools() -> Vec<Check> {
-    let build =
-        || super::mesh::ploughing_scene(super::mesh::descend_then_advance(), 0.007, DVec3::ZERO);
+    let build = || {
+        super::scenes::ploughing_scene(super::scenes::descend_then_advance(), 0.007, DVec3::ZERO)
+    };
     let (total, at) = (400u64, 250u64);
     let straight = crate::with_threads(Some(1), || {
         let mut s = build();

@@ -5,7 +5,8 @@
 
 use glam::DVec3;
 
-use super::Check;
+use super::check::Check;
+use super::scenes::hertz_impact;
 use crate::material::{Interaction, Material, MaterialTable};
 use crate::particles::SphereSpec;
 use crate::sim::{SimConfig, Simulation};
@@ -36,14 +37,6 @@ pub(crate) fn zero_g(
         ..SimConfig::default()
     };
     Simulation::new(cfg, materials, spheres, walls).expect("verification set-up is valid")
-}
-
-/// Hertz impact: (δ_max, F_max, t_c) for approach speed v.
-pub(crate) fn hertz_impact(e_star: f64, r_star: f64, m_star: f64, v: f64) -> (f64, f64, f64) {
-    let d = (15.0 * m_star * v * v / (16.0 * e_star * r_star.sqrt())).powf(0.4);
-    let f = 4.0 / 3.0 * e_star * r_star.sqrt() * d.powf(1.5);
-    let t = 2.868 * (m_star * m_star / (r_star * e_star * e_star * v)).powf(0.2);
-    (d, f, t)
 }
 
 fn sphere_mass(rho: f64, r: f64) -> f64 {

@@ -6,7 +6,7 @@
 
 use glam::DVec3;
 
-use super::Check;
+use super::check::Check;
 use crate::contact::jkr;
 use crate::material::{CohesionModel, Interaction, Material, MaterialTable};
 use crate::particles::SphereSpec;

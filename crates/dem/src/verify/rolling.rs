@@ -6,7 +6,7 @@
 
 use glam::DVec3;
 
-use super::Check;
+use super::check::Check;
 use crate::material::{Interaction, Material, MaterialTable};
 use crate::particles::SphereSpec;
 use crate::sim::{SimConfig, Simulation};

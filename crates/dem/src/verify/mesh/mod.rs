@@ -16,7 +16,8 @@
 //!
 //! One file per kind of check: `plane` (the mesh against the plane: bounce,
 //! shared edges and vertices), `moving_plate`, `rolling` (rolling torque),
-//! `part_loads` and `ploughing` (the bed and the momentum balance).
+//! `part_loads` and `ploughing` (the momentum balance on the ploughing bed,
+//! which `verify::scenes` builds).
 
 use glam::DVec3;
 
@@ -37,7 +38,7 @@ mod rolling;
 pub(super) use moving_plate::mesh_moving_plate;
 pub(super) use part_loads::mesh_part_loads;
 pub(super) use plane::{mesh_plane_bounce, mesh_shared_edges};
-pub(super) use ploughing::{descend_then_advance, momentum_tools, ploughing_scene};
+pub(super) use ploughing::momentum_tools;
 pub(super) use rolling::mesh_rolling_friction;
 
 /// Sphere material 0, plate/tool material 1 (finite steel: the same pair for plane and mesh).

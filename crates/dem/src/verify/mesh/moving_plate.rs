@@ -7,7 +7,7 @@ use geometry::TriangleMesh;
 use crate::particles::SphereSpec;
 use crate::sim::Simulation;
 use crate::tool::{MotionSegment, Pose};
-use crate::verify::Check;
+use crate::verify::check::Check;
 use crate::wall::Wall;
 
 use super::{

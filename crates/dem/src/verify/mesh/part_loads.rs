@@ -7,7 +7,7 @@ use geometry::TriangleMesh;
 use crate::particles::SphereSpec;
 use crate::sim::{Scene, Simulation};
 use crate::tool::ToolSpec;
-use crate::verify::Check;
+use crate::verify::check::Check;
 
 use super::{config, equilibrium_overlap, plate_tool, sphere_and_steel, sphere_mass};
 

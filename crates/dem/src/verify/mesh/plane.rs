@@ -8,7 +8,7 @@ use geometry::{Feature, MeshContactScratch};
 use crate::particles::SphereSpec;
 use crate::sim::Simulation;
 use crate::tool::Pose;
-use crate::verify::Check;
+use crate::verify::check::Check;
 use crate::wall::Wall;
 
 use super::{
@@ -24,7 +24,7 @@ pub fn mesh_plane_bounce() -> Vec<Check> {
     let table = sphere_and_steel(e, 0.3);
     let pp = *table.pair(0, 1);
     let m = sphere_mass(2500.0, r);
-    let (_, _, tc) = crate::verify::impact::hertz_impact(pp.effective_modulus_pa, r, m, v);
+    let (_, _, tc) = crate::verify::scenes::hertz_impact(pp.effective_modulus_pa, r, m, v);
     let dt = tc / 1000.0;
     // first touch inside a step, not at a step boundary: with gap = 3 v dt the
     // overlap after three steps is ±1e-18 m by rounding, and the Hertz dashpot

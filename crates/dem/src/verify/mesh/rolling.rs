@@ -5,7 +5,7 @@ use glam::DVec3;
 use crate::material::Interaction;
 use crate::particles::SphereSpec;
 use crate::tool::Pose;
-use crate::verify::Check;
+use crate::verify::check::Check;
 
 use super::{
     config, equilibrium_overlap, floor_wall, plane_and_mesh, plate, sphere_and_steel, sphere_mass,
