@@ -10,7 +10,7 @@ use crate::tool::{MotionSegment, Pose};
 use crate::verify::check::Check;
 use crate::wall::Wall;
 
-use super::{
+use super::fixtures::{
     config, equilibrium_overlap, floor_wall, plane_and_mesh, sphere_and_steel, sphere_mass,
     Comparison,
 };

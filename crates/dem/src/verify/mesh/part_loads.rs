@@ -9,7 +9,7 @@ use crate::sim::{Scene, Simulation};
 use crate::tool::ToolSpec;
 use crate::verify::check::Check;
 
-use super::{config, equilibrium_overlap, plate_tool, sphere_and_steel, sphere_mass};
+use super::fixtures::{config, equilibrium_overlap, plate_tool, sphere_and_steel, sphere_mass};
 
 /// Loads per tool part and torque about the reference point: a plate made of
 /// two named parts (left x < 0, right x > 0, 4 × 8 cells each) with the

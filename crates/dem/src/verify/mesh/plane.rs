@@ -11,7 +11,7 @@ use crate::tool::Pose;
 use crate::verify::check::Check;
 use crate::wall::Wall;
 
-use super::{
+use super::fixtures::{
     config, equilibrium_overlap, floor_wall, plane_and_mesh, plate, sphere_and_steel, sphere_mass,
     Comparison,
 };

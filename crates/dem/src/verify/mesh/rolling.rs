@@ -7,7 +7,7 @@ use crate::particles::SphereSpec;
 use crate::tool::Pose;
 use crate::verify::check::Check;
 
-use super::{
+use super::fixtures::{
     config, equilibrium_overlap, floor_wall, plane_and_mesh, plate, sphere_and_steel, sphere_mass,
     Comparison,
 };
