@@ -139,7 +139,7 @@ struct SideFile {
 }
 
 /// 64-bit FNV-1a: stable across builds and platforms (std's hasher is not).
-fn fnv1a_64(bytes: &[u8]) -> u64 {
+pub(crate) fn fnv1a_64(bytes: &[u8]) -> u64 {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for &b in bytes {
         h ^= b as u64;

@@ -142,9 +142,26 @@ impl ImplementMesh {
         -self.reference_point_local_m.z
     }
 
-    /// The pose that centres the implement across the bin with the
-    /// arrangement's origin at world x = `origin_x_m` and every tine at its
-    /// design depth.
+    /// How far ahead of the foremost tip the tines' failure wedges reach at
+    /// the working position, m: max over tines of (tip x + tip depth) minus
+    /// the foremost tip's x. A tine's wedge reaches about its own depth ahead
+    /// of it (McKyes–Ali's rupture distance d(cot α + cot β) is 0.9–1.6 d for
+    /// rake angles of 45–80°), so a deep tine behind a shallow one can still
+    /// reach furthest.
+    pub fn wedge_reach_ahead_m(&self) -> f64 {
+        let fore = self
+            .tines
+            .iter()
+            .map(|t| t.tip_local_m.x)
+            .fold(f64::NEG_INFINITY, f64::max);
+        let front = self
+            .tines
+            .iter()
+            .map(|t| t.tip_local_m.x - t.tip_local_m.z)
+            .fold(f64::NEG_INFINITY, f64::max);
+        front - fore
+    }
+
     /// Depth of the shallowest tine tip at the working position, m.
     pub fn shallowest_depth_m(&self) -> f64 {
         self.tines
@@ -153,6 +170,9 @@ impl ImplementMesh {
             .fold(f64::INFINITY, f64::min)
     }
 
+    /// The pose that centres the implement across the bin with the
+    /// arrangement's origin at world x = `origin_x_m` and every tine at its
+    /// design depth.
     pub fn working_pose(&self, bin: &BinFrame, origin_x_m: f64) -> Pose {
         let (lo, hi) = self.mesh.bounds();
         Pose::at(DVec3::new(
@@ -319,5 +339,21 @@ mod tests {
             e.contains("no_such_tine") && e.contains("middle_auxiliary"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn the_wedge_reach_is_the_shallow_tines_depth_unless_a_deep_tine_is_close_behind() {
+        let reach = |x: f64| {
+            let arr = Arrangement::preset(Pattern::W, x, 0.40, 0.28, 0.60).unwrap();
+            assemble(&arr, &TineShapes::default(), &BTreeMap::new())
+                .unwrap()
+                .wedge_reach_ahead_m()
+        };
+        // W: the auxiliaries lead by X = 43 cm, more than H - Z = 32 cm, so
+        // their own 28 cm reach furthest
+        assert!((reach(0.43) - 0.28).abs() < 1e-9, "{}", reach(0.43));
+        // at X = 20 cm the broken-line wedges (60 cm) pass the auxiliaries'
+        let r = reach(0.20);
+        assert!(r > 0.28 + 0.05 && r < 0.60, "{r}");
     }
 }

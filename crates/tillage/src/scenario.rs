@@ -681,6 +681,22 @@ impl Scenario {
         }
     }
 
+    /// 16 hex digits identifying what a run's result depends on: everything
+    /// but the name, the thread count (the engine's bits do not depend on it)
+    /// and where and how often files are written. A checkpoint is resumed only
+    /// by a scenario with the same key.
+    pub fn run_key(&self) -> String {
+        let mut s = self.clone();
+        s.name = None;
+        s.threads = None;
+        s.outputs.dir = None;
+        s.outputs.bed_cache_dir = String::new();
+        s.outputs.checkpoint_interval_s = 0.0;
+        s.outputs.frame_interval_s = 0.0;
+        let text = serde_json::to_string(&s).expect("a scenario serializes to JSON");
+        format!("{:016x}", crate::bed::fnv1a_64(text.as_bytes()))
+    }
+
     /// The bin in the implement's world frame (floor at z = 0).
     pub fn bin_frame(&self) -> crate::implement_tool::BinFrame {
         crate::implement_tool::BinFrame {

@@ -191,9 +191,10 @@ pub fn simulate(scenario: &Scenario, opts: &RunOptions) -> Result<Outcome, RunEr
     let before = outputs::Snapshot::of(&sim0);
     let parts: Vec<String> = prepared.implement.mesh.part_names().to_vec();
     let ckpt = out.join(CHECKPOINT_FILE);
+    let key = scenario.run_key();
     let (mut sim, mut series) = if opts.resume {
         let sim = dem::checkpoint::load(&ckpt).map_err(err)?;
-        let series = resume::load_series(&resume::series_path(&ckpt), &parts, sim.time_s)?;
+        let series = resume::load_series(&resume::series_path(&ckpt), &key, &parts, sim.time_s)?;
         say(&format!(
             "resumed from {} at t = {:.3} s (step {})",
             ckpt.display(),
@@ -235,6 +236,9 @@ pub fn simulate(scenario: &Scenario, opts: &RunOptions) -> Result<Outcome, RunEr
             if velocity_step > k {
                 next = next.min(velocity_step);
             }
+            if let Some(stop) = opts.stop_at_step.filter(|&s| s > k) {
+                next = next.min(stop);
+            }
             // a few hundred steps at most between two looks at Ctrl-C
             next = next.min(k + 200);
             // the schedule ends inside a step; stop stepping once it has
@@ -260,7 +264,7 @@ pub fn simulate(scenario: &Scenario, opts: &RunOptions) -> Result<Outcome, RunEr
             }
             let stop = dem::interrupt::requested() || opts.stop_at_step.is_some_and(|s| k >= s);
             if ckpt_every.is_some_and(|e| k % e == 0) || stop {
-                resume::save(&sim, &series, &ckpt)?;
+                resume::save(&sim, &series, &key, &ckpt)?;
             }
             if stop {
                 return Ok(Some(k));
@@ -296,7 +300,7 @@ pub fn simulate(scenario: &Scenario, opts: &RunOptions) -> Result<Outcome, RunEr
     }
     let run_wall_s = t_wall.elapsed().as_secs_f64();
     frames.write(&sim)?;
-    resume::save(&sim, &series, &ckpt)?;
+    resume::save(&sim, &series, &key, &ckpt)?;
     let steps_this_call = sim.step - start_step;
     say(&format!(
         "advance done at t = {:.3} s, {} steps ({} in this call) in {:.1} s",

@@ -230,11 +230,25 @@ pub fn write_velocity_slices(
 
 /// The steady window's rule for a schedule: open 0.3 s (or 30 % of the
 /// advance, if shorter) after full depth, so the soil wedges ahead of the
-/// tines have built up; close 0.1 s (10 %) before the end wall.
-pub fn steady_rule(schedule: &Schedule, interval_s: f64) -> SteadyRule {
+/// tines have built up; close when the soil pushed ahead of the implement
+/// starts to bank against the end wall, that is when the tines' failure
+/// wedges, reaching `wedge_reach_m` ahead of the foremost tip
+/// ([`ImplementMesh::wedge_reach_ahead_m`]), meet the end wall; never later
+/// than 0.1 s (10 % of the advance) before the end. `end_gap_m` is the
+/// distance from the foremost tip to the end wall at the end of the run.
+///
+/// [`ImplementMesh::wedge_reach_ahead_m`]: crate::implement_tool::ImplementMesh::wedge_reach_ahead_m
+pub fn steady_rule(
+    schedule: &Schedule,
+    interval_s: f64,
+    wedge_reach_m: f64,
+    end_gap_m: f64,
+    forward_speed_m_per_s: f64,
+) -> SteadyRule {
     let lag = (0.3f64).min(0.3 * schedule.advance_s);
-    let margin = (0.1f64).min(0.1 * schedule.advance_s);
-    let duration = schedule.advance_s - lag - margin;
+    let wall_s = (wedge_reach_m - end_gap_m).max(0.0) / forward_speed_m_per_s;
+    let margin = wall_s.max((0.1f64).min(0.1 * schedule.advance_s));
+    let duration = (schedule.advance_s - lag - margin).max(0.0);
     SteadyRule {
         penetration_end_s: schedule.penetration_s,
         lag_s: lag,
@@ -270,6 +284,9 @@ pub fn finish(
         .steady(&steady_rule(
             &prepared.schedule,
             scenario.outputs.interval_s,
+            prepared.implement.wedge_reach_ahead_m(),
+            scenario.schedule.end_clearance_mm / 1000.0,
+            scenario.schedule.forward_speed_m_per_s,
         ))
         .map_err(err)?;
     let csv = out.join("forces.csv");
@@ -482,4 +499,32 @@ pub fn finish(
         same_particles,
         files,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::implement_tool::{assemble, BinFrame};
+    use crate::kinematics::{plan, Kinematics};
+    use crate::tine_mesh::TineShapes;
+    use implement::{Arrangement, Pattern};
+
+    #[test]
+    fn the_window_closes_when_the_wedges_meet_the_end_wall() {
+        let arr = Arrangement::preset(Pattern::W, 0.43, 0.40, 0.28, 0.60).unwrap();
+        let imp = assemble(&arr, &TineShapes::default(), &Default::default()).unwrap();
+        let s = plan(&imp, &BinFrame::PAPER, &Kinematics::default()).unwrap();
+        let v = 0.83;
+        // the tool stops at the wall: 28 cm of wedge ahead is 0.337 s of travel
+        let r = steady_rule(&s, 0.02, 0.28, 0.0, v);
+        assert!((r.end_margin_s - 0.28 / v).abs() < 1e-12);
+        assert_eq!(r.penetration_end_s, s.penetration_s);
+        assert!((r.lag_s - 0.3f64.min(0.3 * s.advance_s)).abs() < 1e-12);
+        // stopping 18 cm short leaves 10 cm of wedge to travel
+        let r = steady_rule(&s, 0.02, 0.28, 0.18, v);
+        assert!((r.end_margin_s - 0.10 / v).abs() < 1e-12);
+        // a wedge that never reaches the wall: the fixed margin
+        let r = steady_rule(&s, 0.02, 0.05, 0.18, v);
+        assert!((r.end_margin_s - 0.1f64.min(0.1 * s.advance_s)).abs() < 1e-12);
+    }
 }

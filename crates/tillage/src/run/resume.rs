@@ -17,6 +17,8 @@ use crate::measure::{ForceSample, ForceSeries};
 
 #[derive(Serialize, Deserialize)]
 struct SeriesFile {
+    /// `Scenario::run_key` of the run that wrote it.
+    scenario_key: String,
     parts: Vec<String>,
     /// Bits of each sample time, s.
     time_bits: Vec<u64>,
@@ -30,9 +32,15 @@ pub fn series_path(ckpt: &Path) -> PathBuf {
 }
 
 /// Write the series, then the state.
-pub fn save(sim: &Simulation, series: &ForceSeries, ckpt: &Path) -> Result<(), RunError> {
+pub fn save(
+    sim: &Simulation,
+    series: &ForceSeries,
+    scenario_key: &str,
+    ckpt: &Path,
+) -> Result<(), RunError> {
     let n = series.parts().len();
     let file = SeriesFile {
+        scenario_key: scenario_key.to_string(),
         parts: series.parts().to_vec(),
         time_bits: series.time_s().iter().map(|t| t.to_bits()).collect(),
         value_bits: (0..series.len())
@@ -57,7 +65,12 @@ pub fn save(sim: &Simulation, series: &ForceSeries, ckpt: &Path) -> Result<(), R
 
 /// The series saved beside a checkpoint, cut to the samples at or before
 /// `up_to_s` (the state's time).
-pub fn load_series(path: &Path, parts: &[String], up_to_s: f64) -> Result<ForceSeries, RunError> {
+pub fn load_series(
+    path: &Path,
+    scenario_key: &str,
+    parts: &[String],
+    up_to_s: f64,
+) -> Result<ForceSeries, RunError> {
     let text = std::fs::read_to_string(path).map_err(|e| {
         err(format!(
             "{}: {e} (the force series of the checkpoint)",
@@ -66,6 +79,13 @@ pub fn load_series(path: &Path, parts: &[String], up_to_s: f64) -> Result<ForceS
     })?;
     let file: SeriesFile =
         serde_json::from_str(&text).map_err(|e| err(format!("{}: {e}", path.display())))?;
+    if file.scenario_key != scenario_key {
+        return Err(err(format!(
+            "{}: the checkpoint is of another scenario (key {}, this one {scenario_key}); run without --resume, or with another --out",
+            path.display(),
+            file.scenario_key
+        )));
+    }
     if file.parts != parts {
         return Err(err(format!(
             "{}: the series is of tines {:?}, the scenario has {:?}",
