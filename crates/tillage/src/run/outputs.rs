@@ -228,14 +228,20 @@ pub fn write_velocity_slices(
     Ok(())
 }
 
+/// How far ahead of the implement the end wall's influence reaches, in units
+/// of the tines' wedge reach: on the default scenario the auxiliaries' draft
+/// starts to climb when their tips are 0.42 m, 1.5 Z, from the wall.
+pub const END_WALL_REACH_FACTOR: f64 = 1.5;
+
 /// The steady window's rule for a schedule: open 0.3 s (or 30 % of the
 /// advance, if shorter) after full depth, so the soil wedges ahead of the
 /// tines have built up; close when the soil pushed ahead of the implement
-/// starts to bank against the end wall, that is when the tines' failure
-/// wedges, reaching `wedge_reach_m` ahead of the foremost tip
-/// ([`ImplementMesh::wedge_reach_ahead_m`]), meet the end wall; never later
-/// than 0.1 s (10 % of the advance) before the end. `end_gap_m` is the
-/// distance from the foremost tip to the end wall at the end of the run.
+/// starts to bank against the end wall, that is when
+/// [`END_WALL_REACH_FACTOR`] × `wedge_reach_m` (the failure wedges' reach
+/// ahead of the foremost tip, [`ImplementMesh::wedge_reach_ahead_m`]) meets
+/// the end wall; never later than 0.1 s (10 % of the advance) before the end.
+/// `end_gap_m` is the distance from the foremost tip to the end wall at the
+/// end of the run.
 ///
 /// [`ImplementMesh::wedge_reach_ahead_m`]: crate::implement_tool::ImplementMesh::wedge_reach_ahead_m
 pub fn steady_rule(
@@ -246,7 +252,8 @@ pub fn steady_rule(
     forward_speed_m_per_s: f64,
 ) -> SteadyRule {
     let lag = (0.3f64).min(0.3 * schedule.advance_s);
-    let wall_s = (wedge_reach_m - end_gap_m).max(0.0) / forward_speed_m_per_s;
+    let wall_s =
+        (END_WALL_REACH_FACTOR * wedge_reach_m - end_gap_m).max(0.0) / forward_speed_m_per_s;
     let margin = wall_s.max((0.1f64).min(0.1 * schedule.advance_s));
     let duration = (schedule.advance_s - lag - margin).max(0.0);
     SteadyRule {
@@ -515,16 +522,16 @@ mod tests {
         let imp = assemble(&arr, &TineShapes::default(), &Default::default()).unwrap();
         let s = plan(&imp, &BinFrame::PAPER, &Kinematics::default()).unwrap();
         let v = 0.83;
-        // the tool stops at the wall: 28 cm of wedge ahead is 0.337 s of travel
+        // the tool stops at the wall: 1.5 x 28 cm ahead is 0.506 s of travel
         let r = steady_rule(&s, 0.02, 0.28, 0.0, v);
-        assert!((r.end_margin_s - 0.28 / v).abs() < 1e-12);
+        assert!((r.end_margin_s - 0.42 / v).abs() < 1e-12);
         assert_eq!(r.penetration_end_s, s.penetration_s);
         assert!((r.lag_s - 0.3f64.min(0.3 * s.advance_s)).abs() < 1e-12);
-        // stopping 18 cm short leaves 10 cm of wedge to travel
-        let r = steady_rule(&s, 0.02, 0.28, 0.18, v);
+        // stopping 32 cm short leaves 10 cm to travel
+        let r = steady_rule(&s, 0.02, 0.28, 0.32, v);
         assert!((r.end_margin_s - 0.10 / v).abs() < 1e-12);
         // a wedge that never reaches the wall: the fixed margin
-        let r = steady_rule(&s, 0.02, 0.05, 0.18, v);
+        let r = steady_rule(&s, 0.02, 0.05, 0.32, v);
         assert!((r.end_margin_s - 0.1f64.min(0.1 * s.advance_s)).abs() < 1e-12);
     }
 }
