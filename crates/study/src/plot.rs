@@ -1,95 +1,19 @@
 //! Static charts (PNG and SVG from the same drawing code) for sweeps, pattern
 //! comparisons and Pareto fronts, in the style of the paper's Figs. 10 and 12.
 //!
-//! Text is rasterised with the bundled DejaVu Sans through plotters' `ab_glyph`
-//! backend, so the PNGs come out the same on a machine without system fonts.
+//! The font, palette and PNG + SVG writing are the `figures` crate's.
 
 use std::path::{Path, PathBuf};
-use std::sync::Once;
 
+use figures::{colour, padded_range, t, Figure, FAMILY};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 
 use crate::sweep::{quantity_value, StudyError, SweepResult};
 
-/// DejaVu Sans (Bitstream Vera licence; see `assets/DejaVuSans-LICENSE.txt`).
-static FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
-const FAMILY: &str = "sans-serif";
-
-fn register_font() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        // The bytes are a valid TrueType font shipped with the crate; failing here is a build defect.
-        plotters::style::register_font(FAMILY, FontStyle::Normal, FONT)
-            .unwrap_or_else(|_| panic!("bundled font DejaVuSans.ttf could not be parsed"));
-    });
-}
-
-/// Series colours (a colour-blind-friendly set).
-const PALETTE: [RGBColor; 8] = [
-    RGBColor(0, 114, 178),
-    RGBColor(213, 94, 0),
-    RGBColor(0, 158, 115),
-    RGBColor(204, 121, 167),
-    RGBColor(230, 159, 0),
-    RGBColor(86, 180, 233),
-    RGBColor(120, 120, 120),
-    RGBColor(0, 0, 0),
-];
-
-fn colour(i: usize) -> RGBColor {
-    PALETTE[i % PALETTE.len()]
-}
-
-/// Something that can be drawn on any plotters backend.
-pub trait Figure {
-    fn size(&self) -> (u32, u32) {
-        (1000, 800)
-    }
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
-}
-
 /// Render a figure to `dir/stem.png` and `dir/stem.svg`; returns both paths.
 pub fn save<F: Figure>(fig: &F, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, StudyError> {
-    register_font();
-    let png = dir.join(format!("{stem}.png"));
-    let svg = dir.join(format!("{stem}.svg"));
-    {
-        let root = BitMapBackend::new(&png, fig.size()).into_drawing_area();
-        fig.draw(&root).map_err(|e| StudyError::io(&png, e))?;
-        root.present().map_err(|e| StudyError::io(&png, e))?;
-    }
-    {
-        let root = SVGBackend::new(&svg, fig.size()).into_drawing_area();
-        fig.draw(&root).map_err(|e| StudyError::io(&svg, e))?;
-        root.present().map_err(|e| StudyError::io(&svg, e))?;
-    }
-    Ok(vec![png, svg])
-}
-
-macro_rules! t {
-    ($e:expr) => {
-        $e.map_err(|e| e.to_string())?
-    };
-}
-
-/// `[lo, hi]` padded by 5 % (or ±1 around a constant) for an axis.
-fn padded_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    let span = hi - lo;
-    if span <= 1e-12 * hi.abs().max(1.0) {
-        let d = (hi.abs() * 0.05).max(1e-3);
-        return (lo - d, hi + d);
-    }
-    (lo - 0.05 * span, hi + 0.05 * span)
+    figures::save(fig, dir, stem).map_err(|e| StudyError::io(&e.path, e.message))
 }
 
 /// One curve of a line panel.

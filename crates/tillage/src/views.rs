@@ -4,32 +4,17 @@
 //! the edges where the surface folds (feature edges) are stroked, so what
 //! the picture shows is the collider the DEM sees.
 //!
-//! Text uses DejaVu Sans bundled with the `study` crate (included here by
-//! path; Bitstream Vera licence, see `crates/study/assets/`), so the PNGs
-//! look the same on a machine without system fonts.
+//! The font and PNG + SVG writing are the `figures` crate's.
 
 use std::path::{Path, PathBuf};
-use std::sync::Once;
 
+use figures::{t, Figure, FAMILY};
 use glam::DVec3;
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 use thiserror::Error;
 
 use geometry::TriangleMesh;
-
-static FONT: &[u8] = include_bytes!("../../study/assets/DejaVuSans.ttf");
-const FAMILY: &str = "sans-serif";
-
-fn register_font() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        // the bytes are a TrueType font shipped in the repository; failing is a build defect
-        plotters::style::register_font(FAMILY, FontStyle::Normal, FONT)
-            .unwrap_or_else(|_| panic!("bundled font DejaVuSans.ttf could not be parsed"));
-    });
-}
 
 /// A drawing that could not be written. Names the file.
 #[derive(Debug, Error)]
@@ -130,12 +115,6 @@ fn facets(mesh: &TriangleMesh, view: View) -> Vec<Facet> {
     out
 }
 
-macro_rules! t {
-    ($e:expr) => {
-        $e.map_err(|e| e.to_string())?
-    };
-}
-
 /// Margins round the plot area, px.
 const LEFT_PX: u32 = 80;
 const BOTTOM_PX: u32 = 60;
@@ -222,28 +201,33 @@ pub fn save_view(
     dir: &Path,
     stem: &str,
 ) -> Result<Vec<PathBuf>, ViewError> {
-    register_font();
     let (_, _, size) = layout(mesh, view);
-    let png = dir.join(format!("{stem}.png"));
-    let svg = dir.join(format!("{stem}.svg"));
-    let fail = |path: &Path| {
-        let path = path.display().to_string();
-        move |message: String| ViewError {
-            path: path.clone(),
-            message,
-        }
+    let fig = ViewFigure {
+        mesh,
+        view,
+        title,
+        size,
     };
-    {
-        let root = BitMapBackend::new(&png, size).into_drawing_area();
-        draw(&root, mesh, view, title).map_err(fail(&png))?;
-        root.present().map_err(|e| fail(&png)(e.to_string()))?;
+    figures::save(&fig, dir, stem).map_err(|e| ViewError {
+        path: e.path.display().to_string(),
+        message: e.message,
+    })
+}
+
+struct ViewFigure<'a> {
+    mesh: &'a TriangleMesh,
+    view: View,
+    title: &'a str,
+    size: (u32, u32),
+}
+
+impl Figure for ViewFigure<'_> {
+    fn size(&self) -> (u32, u32) {
+        self.size
     }
-    {
-        let root = SVGBackend::new(&svg, size).into_drawing_area();
-        draw(&root, mesh, view, title).map_err(fail(&svg))?;
-        root.present().map_err(|e| fail(&svg)(e.to_string()))?;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        draw(root, self.mesh, self.view, self.title)
     }
-    Ok(vec![png, svg])
 }
 
 /// What [`export`] wrote and what it measured on the meshes it wrote.

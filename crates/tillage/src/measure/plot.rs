@@ -4,16 +4,13 @@
 //! disturbed region's boundary (the Fig. 13 analog), and a velocity slice as
 //! a speed map with in-plane arrows (the Fig. 15 analog).
 //!
-//! Text uses the DejaVu Sans bundled in the workspace (the `study` crate's
-//! asset, included here by path, so `tillage` does not depend on `study`),
-//! so the PNGs come out the same on a machine without system fonts.
+//! The font, palette and PNG + SVG writing are the `figures` crate's.
 
 use std::path::{Path, PathBuf};
-use std::sync::Once;
 
+use figures::{padded_range as range, t, Figure, FAMILY, PALETTE};
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::FontStyle;
 
 use super::disturbance::DisturbedRegion;
 use super::force::{ForceSeries, SteadyForces};
@@ -21,71 +18,11 @@ use super::surface::SurfaceProfile;
 use super::velocity::VelocitySlice;
 use super::MeasureError;
 
-/// DejaVu Sans (Bitstream Vera licence, `crates/study/assets/DejaVuSans-LICENSE.txt`).
-static FONT: &[u8] = include_bytes!("../../../study/assets/DejaVuSans.ttf");
-const FAMILY: &str = "sans-serif";
-
-fn register_font() {
-    static ONCE: Once = Once::new();
-    ONCE.call_once(|| {
-        // The bytes are a TrueType font compiled into the crate; a failure is a build defect.
-        plotters::style::register_font(FAMILY, FontStyle::Normal, FONT)
-            .unwrap_or_else(|_| panic!("bundled font DejaVuSans.ttf could not be parsed"));
-    });
-}
-
-/// Okabe–Ito colours, distinguishable with the common colour-vision deficiencies.
-const COLOURS: [RGBColor; 7] = [
-    RGBColor(0, 114, 178),
-    RGBColor(213, 94, 0),
-    RGBColor(0, 158, 115),
-    RGBColor(204, 121, 167),
-    RGBColor(230, 159, 0),
-    RGBColor(86, 180, 233),
-    RGBColor(0, 0, 0),
-];
-
-/// Something drawable on any plotters backend.
-trait Figure {
-    fn size(&self) -> (u32, u32);
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
-}
+/// Black, for the implement's total.
+const BLACK_INDEX: usize = 7;
 
 fn save<F: Figure>(fig: &F, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, MeasureError> {
-    register_font();
-    let png = dir.join(format!("{stem}.png"));
-    let svg = dir.join(format!("{stem}.svg"));
-    {
-        let root = BitMapBackend::new(&png, fig.size()).into_drawing_area();
-        fig.draw(&root).map_err(|e| MeasureError::io(&png, e))?;
-        root.present().map_err(|e| MeasureError::io(&png, e))?;
-    }
-    {
-        let root = SVGBackend::new(&svg, fig.size()).into_drawing_area();
-        fig.draw(&root).map_err(|e| MeasureError::io(&svg, e))?;
-        root.present().map_err(|e| MeasureError::io(&svg, e))?;
-    }
-    Ok(vec![png, svg])
-}
-
-macro_rules! t {
-    ($e:expr) => {
-        $e.map_err(|e| e.to_string())?
-    };
-}
-
-/// [lo, hi] of the finite values, padded by 5 % (±1 around a constant).
-fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
-    if !lo.is_finite() {
-        return (0.0, 1.0);
-    }
-    let pad = if hi > lo { 0.05 * (hi - lo) } else { 1.0 };
-    (lo - pad, hi + pad)
+    figures::save(fig, dir, stem).map_err(|e| MeasureError::io(&e.path, e.message))
 }
 
 /// One drawn curve: name, values at the series' instants, steady mean.
@@ -156,9 +93,9 @@ impl Figure for ForceFigure<'_> {
             }
             for (i, (name, y, _)) in curves.iter().enumerate() {
                 let c = if curves.len() == 1 {
-                    COLOURS[6]
+                    PALETTE[BLACK_INDEX]
                 } else {
-                    COLOURS[i % 6]
+                    PALETTE[i % 6]
                 };
                 let pts = time.iter().copied().zip(y.iter().copied());
                 t!(chart.draw_series(LineSeries::new(pts, c.stroke_width(1))))
@@ -170,9 +107,9 @@ impl Figure for ForceFigure<'_> {
             // The means over the curves, so the noise does not hide them.
             for (i, (_, _, mean)) in curves.iter().enumerate() {
                 let c = if curves.len() == 1 {
-                    COLOURS[6]
+                    PALETTE[BLACK_INDEX]
                 } else {
-                    COLOURS[i % 6]
+                    PALETTE[i % 6]
                 };
                 if let (Some(m), Some(s)) = (mean, self.steady) {
                     t!(chart.draw_series([PathElement::new(
@@ -258,7 +195,7 @@ impl Figure for SectionFigure<'_> {
             .draw());
         if let Some(r) = self.region {
             let h = r.cell_m * 100.0;
-            let fill = COLOURS[4].mix(0.35).filled();
+            let fill = PALETTE[4].mix(0.35).filled();
             t!(chart.draw_series(r.cells.iter().map(|&(j, k)| {
                 Rectangle::new(
                     [
@@ -270,7 +207,7 @@ impl Figure for SectionFigure<'_> {
             })))
             .label("disturbed cells")
             .legend(move |(x, y)| Rectangle::new([(x, y - 6), (x + 24, y + 6)], fill));
-            let c = COLOURS[1];
+            let c = PALETTE[1];
             t!(chart.draw_series(LineSeries::new(boundary.clone(), c.stroke_width(2))))
                 .label("disturbance boundary")
                 .legend(move |(x, y)| {
@@ -279,7 +216,7 @@ impl Figure for SectionFigure<'_> {
         }
         for (pts, name, c) in [
             (&before, "surface before", RGBColor(120, 120, 120)),
-            (&after, "surface after", COLOURS[0]),
+            (&after, "surface after", PALETTE[0]),
         ] {
             t!(chart.draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2))))
                 .label(name)
