@@ -730,6 +730,38 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
+    #[test]
+    fn the_run_key_ignores_where_and_how_often_files_are_written_only() {
+        let base = Scenario::parse(DEFAULT_SCENARIO_TOML, "default").unwrap();
+        let key = base.run_key();
+        assert_eq!(key.len(), 16);
+        let edit = |from: &str, to: &str| {
+            assert!(DEFAULT_SCENARIO_TOML.contains(from), "{from}");
+            Scenario::parse(&DEFAULT_SCENARIO_TOML.replace(from, to), "edited")
+                .unwrap()
+                .run_key()
+        };
+        // what only changes the files written, or the threads: same key
+        assert_eq!(
+            edit("checkpoint_interval_s = 0.5", "checkpoint_interval_s = 0.1"),
+            key
+        );
+        assert_eq!(
+            edit("frame_interval_s = 0.5", "frame_interval_s = 0.0"),
+            key
+        );
+        assert_eq!(
+            edit("bed_cache_dir = \"out/beds\"", "bed_cache_dir = \"x\""),
+            key
+        );
+        assert_eq!(edit("name = \"default", "name = \"renamed"), key);
+        // what changes the result: another key
+        assert_ne!(edit("seed = 1885", "seed = 1886"), key);
+        assert_ne!(edit("x_cm = 43.0", "x_cm = 42.0"), key);
+        assert_ne!(edit("interval_s = 0.02", "interval_s = 0.01"), key);
+        assert_ne!(edit("length_mm = 3660.0", "length_mm = 3700.0"), key);
+    }
+
     fn shipped() -> Vec<(String, String)> {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
         let mut out: Vec<(String, String)> = std::fs::read_dir(&dir)
