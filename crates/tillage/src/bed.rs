@@ -392,7 +392,13 @@ fn settle(
         steps += n;
         bar.set_position(steps);
         let ke = sim.kinetic_energy_j() / bodies;
-        bar.set_message(format!("KE/body {:.1}x rest", ke / rest_energy_j));
+        let rate =
+            (steps as f64 * sim.particles.len() as f64) / bar.elapsed().as_secs_f64().max(1e-9);
+        bar.set_message(format!(
+            "t = {:.3} s  KE/body {:.1}x rest  {rate:.2e} particle-steps/s",
+            steps as f64 * sim.dt_s,
+            ke / rest_energy_j
+        ));
         if steps >= min_steps && ke < rest_energy_j {
             at_rest = true;
             break;
