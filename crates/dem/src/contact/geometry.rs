@@ -187,6 +187,17 @@ pub fn cohesive_reach_m(p: &PairParameters, effective_radius_m: f64) -> f64 {
     -interaction_threshold_m(p, effective_radius_m)
 }
 
+/// A gap beyond which no cohesive pair with both radii ≤ 1 m interacts, m.
+///
+/// JKR's cut-off overlap scales as R*^{1/3} at fixed E* and γ (a_c ∝ R*^{2/3},
+/// both terms of δ(a_c) ∝ R*^{1/3}), so for R* ≤ 1 m the reach is below its
+/// value at R* = 1 m. The 1 % margin keeps rounding of the pair's own reach
+/// and overlap far inside the bound. Computing it needs no particle radii, so
+/// it holds for spheres inserted later.
+pub fn cohesive_gap_bound_m(materials: &MaterialTable) -> f64 {
+    1.01 * widest_cohesive_reach_m(materials, 1.0)
+}
+
 /// The widest cohesive reach of any material pair for spheres up to
 /// `largest_radius_m` (the neighbour search must look that much further), m.
 pub fn widest_cohesive_reach_m(materials: &MaterialTable, largest_radius_m: f64) -> f64 {

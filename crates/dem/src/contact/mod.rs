@@ -261,7 +261,7 @@ pub fn evaluate(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::material::{mix, Interaction, Material};
+    use crate::material::{mix, Interaction, Material, MaterialTable};
 
     fn kin(overlap: f64, v: DVec3) -> ContactKinematics {
         ContactKinematics {
@@ -277,6 +277,44 @@ mod tests {
             omega_i_rad_per_s: DVec3::ZERO,
             omega_j_rad_per_s: DVec3::ZERO,
             rolling_inertia_kg_m2: 1e-8,
+        }
+    }
+
+    #[test]
+    fn no_jkr_pair_with_radii_up_to_one_metre_reaches_past_the_gap_bound() {
+        // the contact stage skips a cohesive pair farther apart than the
+        // bound; it may only if `evaluate` would give nothing there
+        use crate::contact::geometry::cohesive_gap_bound_m;
+        for (young, gamma) in [(1e6, 0.5), (2.6e6, 5.9), (1e8, 1.2), (2e11, 10.0)] {
+            let m = Material::new("a", 2500.0, young, 0.3);
+            let coh = Interaction {
+                surface_energy_j_per_m2: gamma,
+                ..Interaction::default()
+            };
+            let table = MaterialTable::new(vec![m.clone()], coh);
+            let bound = cohesive_gap_bound_m(&table);
+            let p = mix(&m, &m, &coh);
+            for r_star in [1e-4, 1e-3, 0.0125, 0.1, 0.5, 1.0] {
+                let reach = -jkr::cutoff_overlap_m(p.effective_modulus_pa, r_star, gamma);
+                assert!(
+                    reach > 0.0 && reach < bound,
+                    "{young} {gamma} {r_star}: {reach} vs {bound}"
+                );
+                let mut k = kin(-bound, DVec3::new(0.1, 0.0, -0.2));
+                k.effective_radius_m = r_star;
+                let (f, h) = evaluate(
+                    &p,
+                    &ContactModels::default(),
+                    &k,
+                    &ContactHistory::default(),
+                    1e-6,
+                );
+                assert_eq!(f, ContactForces::default());
+                assert_eq!(h, ContactHistory::default());
+            }
+            // and it is a bound, not far from the widest reach at 1 m
+            let widest = -jkr::cutoff_overlap_m(p.effective_modulus_pa, 1.0, gamma);
+            assert!(bound < 1.02 * widest);
         }
     }
 

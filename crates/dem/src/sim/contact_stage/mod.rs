@@ -128,6 +128,7 @@ pub(super) fn contact_forces(c: ContactStage) {
         c.gravity_m_per_s2,
         c.rolling_springs,
         block_shift,
+        crate::contact::geometry::cohesive_gap_bound_m(c.materials),
     );
     // one task per contact block (it owns the block's `inside` sums)
     let block_len = 1usize << block_shift;

@@ -49,6 +49,8 @@ pub(super) struct PairStage<'a> {
     /// The list carries elastic–plastic rolling springs.
     pub rolling_springs: bool,
     pub block_shift: u32,
+    /// [`crate::contact::geometry::cohesive_gap_bound_m`] of the material table, m.
+    pub cohesive_gap_bound_m: f64,
     history: Disjoint<'a, StoredHistory>,
     rolling: Disjoint<'a, DVec3>,
     live: Disjoint<'a, u8>,
@@ -93,6 +95,7 @@ impl<'a> PairStage<'a> {
         gravity_m_per_s2: DVec3,
         rolling_springs: bool,
         block_shift: u32,
+        cohesive_gap_bound_m: f64,
     ) -> Self {
         let SphereArrays {
             pos,
@@ -130,6 +133,7 @@ impl<'a> PairStage<'a> {
             gravity_m_per_s2,
             rolling_springs,
             block_shift,
+            cohesive_gap_bound_m,
             history: Disjoint::new(b.history),
             rolling: Disjoint::new(b.rolling),
             live: Disjoint::new(b.j_live),

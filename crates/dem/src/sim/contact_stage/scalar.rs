@@ -46,6 +46,31 @@ pub(super) unsafe fn scalar_particle(s: &PairStage, i: usize) -> (DVec3, DVec3, 
             }
             continue;
         }
+        if params.surface_energy_j_per_m2 != 0.0
+            && body_i.radius_m <= 1.0
+            && s.rad[j] <= 1.0
+            && spheres_apart(
+                dist2,
+                body_i.radius_m + 0.5 * s.cohesive_gap_bound_m,
+                s.rad[j] + 0.5 * s.cohesive_gap_bound_m,
+            )
+        {
+            // Beyond any JKR cut-off: `evaluate` would return zero forces and
+            // a cleared history. Do exactly what that result does below (the
+            // zero sums included: adding +0.0 turns a −0.0 into +0.0), without
+            // building the pair's kinematics and two cube roots for it.
+            // SAFETY: as above
+            unsafe { s.hand_to_j(k, i, j, JSide::default()) };
+            force += DVec3::ZERO;
+            torque += DVec3::ZERO;
+            rolling += 0.0;
+            *h = StoredHistory::from(&contact::ContactHistory::default());
+            if s.rolling_springs {
+                // SAFETY: as above
+                unsafe { s.set_rolling_spring(k, DVec3::ZERO) };
+            }
+            continue;
+        }
         let body_j = s.sphere(j);
         let mut kin = pair_input(&body_i, &body_j, d, dist2, h.tangential_m).kinematics();
         let old_roll = if s.rolling_springs {
