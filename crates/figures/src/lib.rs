@@ -55,19 +55,12 @@ pub trait Figure {
 }
 
 /// A figure file that could not be drawn or written.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}: {message}", path.display())]
 pub struct FigureError {
     pub path: PathBuf,
     pub message: String,
 }
-
-impl std::fmt::Display for FigureError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}: {}", self.path.display(), self.message)
-    }
-}
-
-impl std::error::Error for FigureError {}
 
 /// Draw `fig` to `dir/stem.png` and `dir/stem.svg`; returns both paths.
 pub fn save<F: Figure>(fig: &F, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, FigureError> {

@@ -1,12 +1,13 @@
 //! The whole tillage run on a small real case: the paper's W (X = 30,
 //! Y = 25, Z = 12 cm, broken-line tines at 24 cm) in a 2.9 × 1.5 × 0.32 m
 //! bin of coarse clumps (radii × 4, about 3000 spheres), so that the file
-//! runs in seconds in release. The bin leaves 25 cm between the side wings
-//! and the side walls, three grains: with 9 cm (a 1.3-m bin) grains jammed
-//! against one wall gave the W a net side force of 17 % of its draft. What is checked: particles are neither lost
-//! nor gained, the draft behaves as a tillage draft does (positive, rising
-//! during penetration, steady after), the symmetric W has no net side force,
-//! and a run interrupted and resumed gives the bits of an uninterrupted one.
+//! runs in seconds in release. The bin leaves 25 cm, three grains, between
+//! the side wings and the side walls: in a narrower gap grains jam against
+//! one wall and push the W sideways for reasons that are not the tines'.
+//! What is checked: particles are neither lost nor gained, the draft behaves
+//! as a tillage draft does (positive, rising during penetration, steady
+//! after), the symmetric W has no net side force, and a run interrupted and
+//! resumed gives the bits of an uninterrupted one.
 
 use std::path::PathBuf;
 use std::sync::OnceLock;

@@ -131,6 +131,8 @@ pub struct Simulation {
     pub(crate) overlap_warned: bool,
     /// Neighbour reach beyond touching: skin + widest cohesive reach, m.
     pub(crate) extra_m: f64,
+    /// [`crate::contact::geometry::cohesive_gap_bound_m`] of the material table, m.
+    cohesive_gap_bound_m: f64,
     adjacency: Adjacency,
     scratch: NeighborScratch,
     contact_buffers: ContactBuffers,
@@ -315,6 +317,7 @@ impl Simulation {
             dt_s: self.dt_s,
             gravity_m_per_s2: self.config.gravity_m_per_s2,
             rolling_springs: self.config.uses_rolling_springs(),
+            cohesive_gap_bound_m: self.cohesive_gap_bound_m,
             reverse_blocks: self.reverse_blocks,
         });
     }

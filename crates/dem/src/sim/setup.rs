@@ -4,7 +4,7 @@
 use glam::DVec3;
 
 use crate::clump::{clump_members, ClumpBodies};
-use crate::contact::geometry::widest_cohesive_reach_m;
+use crate::contact::geometry::{cohesive_gap_bound_m, widest_cohesive_reach_m};
 use crate::error::{DemError, Result};
 use crate::material::MaterialTable;
 use crate::neighbor::{self, Adjacency, ContactList, NeighborScratch};
@@ -133,6 +133,7 @@ fn assemble(saved: Restored, warnings: Vec<String>) -> Simulation {
     });
     Simulation {
         extra_m,
+        cohesive_gap_bound_m: cohesive_gap_bound_m(&saved.materials),
         config: saved.config,
         materials: saved.materials,
         particles: saved.particles,

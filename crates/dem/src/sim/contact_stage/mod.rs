@@ -59,6 +59,8 @@ pub(super) struct ContactStage<'a> {
     pub gravity_m_per_s2: DVec3,
     /// The list carries elastic–plastic rolling springs.
     pub rolling_springs: bool,
+    /// [`crate::contact::geometry::cohesive_gap_bound_m`] of `materials`, m.
+    pub cohesive_gap_bound_m: f64,
     /// A test hook: visit the contact blocks last to first.
     pub reverse_blocks: bool,
 }
@@ -128,7 +130,7 @@ pub(super) fn contact_forces(c: ContactStage) {
         c.gravity_m_per_s2,
         c.rolling_springs,
         block_shift,
-        crate::contact::geometry::cohesive_gap_bound_m(c.materials),
+        c.cohesive_gap_bound_m,
     );
     // one task per contact block (it owns the block's `inside` sums)
     let block_len = 1usize << block_shift;

@@ -55,7 +55,8 @@ pub(super) unsafe fn scalar_particle(s: &PairStage, i: usize) -> (DVec3, DVec3, 
                 s.rad[j] + 0.5 * s.cohesive_gap_bound_m,
             )
         {
-            // Beyond any JKR cut-off: `evaluate` would return zero forces and
+            // The gap exceeds the bound (half of it added to each radius), so
+            // the pair is beyond any JKR cut-off: `evaluate` would return zero forces and
             // a cleared history. Do exactly what that result does below (the
             // zero sums included: adding +0.0 turns a −0.0 into +0.0), without
             // building the pair's kinematics and two cube roots for it.
