@@ -50,10 +50,40 @@ impl Stage {
     }
 }
 
-/// Accumulated wall time per stage.
+/// Accumulated wall time per stage, and the work each stage did (summed over
+/// steps), so that a stage's time reads as nanoseconds per unit of its work.
 #[derive(Clone, Debug, Default)]
 pub struct StageTimers {
     pub totals: [Duration; 8],
+    pub work: StageWork,
+}
+
+/// Work summed over the timed steps: each count is added once per step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct StageWork {
+    pub steps: u64,
+    /// Spheres (free and clump members) × steps.
+    pub sphere_steps: u64,
+    /// Candidate sphere pairs of the contact list × steps: what the contact
+    /// stage loops over (touching or not).
+    pub pair_candidate_steps: u64,
+    /// Candidate sphere–wall contacts × steps.
+    pub wall_candidate_steps: u64,
+    /// Clump bodies × steps.
+    pub clump_steps: u64,
+}
+
+impl Stage {
+    /// The unit a stage's time is divided by in [`StageTimers::table`], and
+    /// its name: a per-contact stage by candidate pairs, the others by bodies.
+    pub fn work_unit(self, w: &StageWork) -> (u64, &'static str) {
+        match self {
+            Stage::ContactForce => (w.pair_candidate_steps, "pair"),
+            Stage::Clumps => (w.clump_steps, "clump"),
+            Stage::Output => (w.steps, "step"),
+            _ => (w.sphere_steps, "sphere"),
+        }
+    }
 }
 
 impl StageTimers {
@@ -70,20 +100,42 @@ impl StageTimers {
         self.totals.iter().map(|d| d.as_secs_f64()).sum()
     }
 
-    /// A LAMMPS-like table: stage, seconds, percent.
+    /// Nanoseconds of `stage` per unit of its work ([`Stage::work_unit`]),
+    /// `None` before any work.
+    pub fn ns_per_unit(&self, stage: Stage) -> Option<f64> {
+        let (n, _) = stage.work_unit(&self.work);
+        (n > 0).then(|| 1e9 * self.seconds(stage) / n as f64)
+    }
+
+    /// A LAMMPS-like table: stage, seconds, percent, and nanoseconds per unit
+    /// of the stage's work (per candidate pair, per sphere, per clump).
     pub fn table(&self) -> String {
         let total = self.total_s().max(1e-300);
-        let mut s = String::from("stage                 time_s     %\n");
+        let mut s = String::from("stage                 time_s     %    ns/unit\n");
         for st in STAGES {
             let t = self.seconds(st);
+            let (_, unit) = st.work_unit(&self.work);
+            let per = self
+                .ns_per_unit(st)
+                .map_or("-".to_string(), |v| format!("{v:.1}/{unit}"));
             s.push_str(&format!(
-                "{:<20} {:>8.3} {:>6.1}\n",
+                "{:<20} {:>8.3} {:>6.1} {:>12}\n",
                 st.name(),
                 t,
-                100.0 * t / total
+                100.0 * t / total,
+                per
             ));
         }
-        s.push_str(&format!("{:<20} {:>8.3}\n", "total", total));
+        let w = &self.work;
+        s.push_str(&format!(
+            "{:<20} {:>8.3}   ({} steps; per step {:.0} spheres, {:.0} candidate pairs, {:.0} clumps)\n",
+            "total",
+            total,
+            w.steps,
+            w.sphere_steps as f64 / w.steps.max(1) as f64,
+            w.pair_candidate_steps as f64 / w.steps.max(1) as f64,
+            w.clump_steps as f64 / w.steps.max(1) as f64,
+        ));
         s
     }
 }

@@ -22,6 +22,7 @@ const INTERRUPT_CHECK_STEPS: u64 = 50;
 
 mod blade;
 mod case;
+mod tillage;
 
 /// Options of `soilbin bench`.
 #[derive(clap::Args, Debug)]
@@ -36,6 +37,8 @@ enum BenchCommand {
     Settle(SettleArgs),
     /// The peers' box blade ploughing through their settled bed (force on the blade, throughput).
     Blade(blade::BladeArgs),
+    /// The tillage scenario's clump bed ploughed by its implement (the real workload).
+    Tillage(tillage::TillageArgs),
     /// Write the cases' input files for the LIGGGHTS/LAMMPS decks (lattice, blade STL, parameters).
     Case(case::CaseArgs),
 }
@@ -116,6 +119,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     match args.command {
         BenchCommand::Settle(a) => settle_bench(a),
         BenchCommand::Blade(a) => blade::run(a),
+        BenchCommand::Tillage(a) => tillage::run(a),
         BenchCommand::Case(a) => case::run(a),
     }
 }

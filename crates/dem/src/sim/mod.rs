@@ -254,6 +254,12 @@ impl Simulation {
         let t0 = Instant::now();
         self.contact_forces();
         self.timers.add(Stage::ContactForce, t0);
+        let w = &mut self.timers.work;
+        w.steps += 1;
+        w.sphere_steps += self.particles.len() as u64;
+        w.pair_candidate_steps += self.contacts.pairs.len() as u64;
+        w.wall_candidate_steps += self.contacts.walls.len() as u64;
+        w.clump_steps += self.clumps.len() as u64;
 
         let t0 = Instant::now();
         self.tool_contacts();
