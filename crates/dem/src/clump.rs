@@ -87,6 +87,20 @@ pub struct ClumpBodies {
     pub(crate) member_start: Vec<u32>,
     #[serde(skip)]
     pub(crate) members: Vec<u32>,
+    /// Buffers of [`ClumpBodies::follow_store`], kept between calls.
+    #[serde(skip)]
+    reorder: ReorderScratch,
+}
+
+/// Scratch buffers of a clump renumbering.
+#[derive(Clone, Debug, Default)]
+struct ReorderScratch {
+    new_of_old: Vec<u32>,
+    order: Vec<u32>,
+    u32s: Vec<u32>,
+    f64s: Vec<f64>,
+    vectors: Vec<DVec3>,
+    quaternions: Vec<DQuat>,
 }
 
 impl ClumpBodies {
@@ -102,6 +116,56 @@ impl ClumpBodies {
     #[inline]
     pub fn members_of(&self, c: usize) -> &[u32] {
         &self.members[self.member_start[c] as usize..self.member_start[c + 1] as usize]
+    }
+
+    /// Renumber the clumps in the order in which their first members appear in
+    /// the particle store (`clump_of`, rewritten), then rebuild the member
+    /// lists. After a cell sort of the store this puts the clump arrays in
+    /// cell order too, so the clump stage reads members and bodies nearly in
+    /// sequence. Each body's arithmetic does not depend on its number, so
+    /// the bits of the motion are the same; sums over clumps go in set-up
+    /// order ([`ClumpBodies::setup_order`]).
+    pub(crate) fn follow_store(&mut self, clump_of: &mut [u32], ids: &[u32]) {
+        let n = self.len();
+        if n == 0 {
+            return;
+        }
+        let mut r = std::mem::take(&mut self.reorder);
+        r.new_of_old.clear();
+        r.new_of_old.resize(n, u32::MAX);
+        r.order.clear();
+        for &c in clump_of.iter() {
+            if c != NO_CLUMP && r.new_of_old[c as usize] == u32::MAX {
+                r.new_of_old[c as usize] = r.order.len() as u32;
+                r.order.push(c);
+            }
+        }
+        assert_eq!(r.order.len(), n, "every clump has a member in the store");
+        for c in clump_of.iter_mut().filter(|c| **c != NO_CLUMP) {
+            *c = r.new_of_old[*c as usize];
+        }
+        /// `v` reordered by `order` through `tmp`, which takes v's old buffer
+        /// (every array of a type passes through one buffer: no allocation
+        /// once they have all reached n).
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
+            tmp.clear();
+            tmp.extend(order.iter().map(|&o| v[o as usize]));
+            std::mem::swap(v, tmp);
+        }
+        let o = &r.order;
+        apply(&mut self.template, o, &mut r.u32s);
+        apply(&mut self.first_member_id, o, &mut r.u32s);
+        apply(&mut self.mass_kg, o, &mut r.f64s);
+        apply(&mut self.principal_inertia_kg_m2, o, &mut r.vectors);
+        apply(&mut self.position_m, o, &mut r.vectors);
+        apply(&mut self.velocity_m_per_s, o, &mut r.vectors);
+        apply(&mut self.angular_momentum_nms, o, &mut r.vectors);
+        apply(&mut self.angular_velocity_rad_per_s, o, &mut r.vectors);
+        apply(&mut self.force_n, o, &mut r.vectors);
+        apply(&mut self.torque_nm, o, &mut r.vectors);
+        apply(&mut self.orientation, o, &mut r.quaternions);
+        self.reorder = r;
+        self.refresh_members(clump_of, ids);
     }
 
     /// Rebuild the member lists from the particles' clump ids and stable ids.
@@ -128,6 +192,25 @@ impl ClumpBodies {
         }
     }
 
+    /// Clump indices in set-up order. [`ClumpBodies::follow_store`] renumbers
+    /// the clumps; their first member ids, given at set-up in clump order,
+    /// keep that order.
+    pub fn setup_order(&self) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..self.len()).collect();
+        order.sort_unstable_by_key(|&c| self.first_member_id[c]);
+        order
+    }
+
+    /// Each clump's number in set-up order (its index until the first
+    /// renumbering): a stable clump id for outputs.
+    pub fn setup_numbers(&self) -> Vec<u32> {
+        let mut number = vec![0; self.len()];
+        for (rank, c) in self.setup_order().into_iter().enumerate() {
+            number[c] = rank as u32;
+        }
+        number
+    }
+
     /// Angular velocity (world) from L and the orientation.
     #[inline]
     pub fn omega_of(&self, c: usize) -> DVec3 {
@@ -141,7 +224,7 @@ impl ClumpBodies {
     /// Translational + rotational kinetic energy of all clumps, J.
     pub fn kinetic_energy_j(&self) -> f64 {
         let mut e = 0.0;
-        for c in 0..self.len() {
+        for c in self.setup_order() {
             e += 0.5 * self.mass_kg[c] * self.velocity_m_per_s[c].length_squared()
                 + 0.5 * self.angular_velocity_rad_per_s[c].dot(self.angular_momentum_nms[c]);
         }
@@ -391,6 +474,18 @@ fn place_members<const POSITIONS: bool>(
         .reduce(|| 0.0, f64::max)
 }
 
+/// The members' velocities from their bodies, positions untouched (what
+/// [`clump_forces_kick_and_place`] adds to the kick).
+pub(crate) fn place_member_velocities(
+    c: &ClumpBodies,
+    p: &mut ParticleStore,
+    reference_position_m: &[DVec3],
+) {
+    if !c.is_empty() {
+        place_members::<false>(c, p, reference_position_m);
+    }
+}
+
 /// Sum the members' forces into each clump (gravity once on the body), no
 /// kick: the forces of step 0 at set-up.
 pub(crate) fn sum_clump_forces(
@@ -484,11 +579,15 @@ fn clump_forces(c: &mut ClumpBodies, p: &ParticleStore, s: &ClumpStep, half: f64
             *l += torque * half;
             *w = angular_velocity(*q, *l, *i);
         });
-    if let Some(k) = (0..c.len()).find(|&k| {
-        let ok =
-            c.velocity_m_per_s[k].length() <= vmax && c.angular_velocity_rad_per_s[k].is_finite();
-        !ok
-    }) {
+    // the first unstable clump in set-up order (the numbering changes)
+    if let Some(k) = (0..c.len())
+        .filter(|&k| {
+            let ok = c.velocity_m_per_s[k].length() <= vmax
+                && c.angular_velocity_rad_per_s[k].is_finite();
+            !ok
+        })
+        .min_by_key(|&k| c.first_member_id[k])
+    {
         let first = c.first_member_id[k];
         return Err(DemError::Unstable {
             step: s.step,

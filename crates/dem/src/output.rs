@@ -47,12 +47,14 @@ fn write_vtu(sim: &Simulation, path: &Path) -> Result<()> {
         let _ = writeln!(s, "{id}");
     }
     s.push_str("</DataArray>\n<DataArray type=\"Int64\" Name=\"clump\" format=\"ascii\">\n");
+    // the clump's number in set-up order, stable across the renumberings
+    let number = sim.clumps.setup_numbers();
     for &c in &p.clump {
         // −1 marks a free sphere
         let c = if c == crate::clump::NO_CLUMP {
             -1
         } else {
-            c as i64
+            number[c as usize] as i64
         };
         let _ = writeln!(s, "{c}");
     }

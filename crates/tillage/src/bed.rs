@@ -292,7 +292,10 @@ impl Bodies {
             })
             .collect();
         let c = &sim.clumps;
-        let clumps = (0..c.len())
+        // in set-up order: the engine renumbers its clumps as it sorts
+        let clumps = c
+            .setup_order()
+            .into_iter()
             .map(|k| ClumpSpec {
                 template: c.template[k] as usize,
                 position_m: c.position_m[k],

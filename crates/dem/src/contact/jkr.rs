@@ -54,11 +54,15 @@ pub fn cutoff_overlap_m(e_star: f64, r_star: f64, gamma: f64) -> f64 {
     )
 }
 
+/// 2^{1/3}, the root of u⁴ − 2u = 0, as `2f64.cbrt()` gives it (a test
+/// checks the bits): the compiler does not fold that call.
+const CBRT_2: f64 = 1.259_921_049_894_873_2;
+
 /// Stable-branch root u of u⁴ − 2u = d (u³ ≥ 1/2). Newton from the right converges
 /// monotonically because the quartic is convex there.
 #[inline]
 pub fn scaled_root(d: f64) -> f64 {
-    let mut u = 2f64.cbrt() + d.max(0.0).sqrt().sqrt();
+    let mut u = CBRT_2 + d.max(0.0).sqrt().sqrt();
     for _ in 0..60 {
         let f = u * u * u * u - 2.0 * u - d;
         let df = 4.0 * u * u * u - 2.0;
@@ -80,11 +84,43 @@ pub fn contact_radius_m(e_star: f64, r_star: f64, gamma: f64, overlap_m: f64) ->
     a_scale * u * u
 }
 
+/// The two cube roots of a JKR pair: its cut-off overlap and its
+/// contact-radius scale. They depend on the pair alone (E*, R*, γ), not on the
+/// overlap, so a caller that meets the same pair again may keep them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JkrScales {
+    /// [`cutoff_overlap_m`], m (< 0).
+    pub cutoff_overlap_m: f64,
+    /// [`radius_scale_m`], m.
+    pub radius_scale_m: f64,
+}
+
+impl JkrScales {
+    #[inline]
+    pub fn of(e_star: f64, r_star: f64, gamma: f64) -> Self {
+        JkrScales {
+            cutoff_overlap_m: cutoff_overlap_m(e_star, r_star, gamma),
+            radius_scale_m: radius_scale_m(e_star, r_star, gamma),
+        }
+    }
+}
+
 /// JKR elastic–adhesive normal force at overlap δ (stable branch), N, and the
 /// contact radius. Zero beyond the cut-off is the caller's job (see `cutoff_overlap_m`).
 #[inline]
 pub fn jkr_force(e_star: f64, r_star: f64, gamma: f64, overlap_m: f64) -> (f64, f64) {
-    let a_scale = radius_scale_m(e_star, r_star, gamma);
+    jkr_force_scaled(
+        radius_scale_m(e_star, r_star, gamma),
+        r_star,
+        gamma,
+        overlap_m,
+    )
+}
+
+/// [`jkr_force`] with the pair's contact-radius scale `a_scale` =
+/// [`radius_scale_m`] given (the same bits).
+#[inline]
+pub fn jkr_force_scaled(a_scale: f64, r_star: f64, gamma: f64, overlap_m: f64) -> (f64, f64) {
     let d_scale = a_scale * a_scale / r_star;
     let u = scaled_root(overlap_m / d_scale);
     let u3 = u * u * u;
@@ -106,6 +142,11 @@ mod tests {
     const E: f64 = 1e7;
     const R: f64 = 5e-3;
     const G: f64 = 3.7;
+
+    #[test]
+    fn the_cube_root_of_two_is_the_library_s() {
+        assert_eq!(CBRT_2.to_bits(), 2f64.cbrt().to_bits());
+    }
 
     #[test]
     fn root_reproduces_the_printed_curve() {

@@ -139,14 +139,46 @@ pub fn evaluate(
     history: &ContactHistory,
     dt_s: f64,
 ) -> (ContactForces, ContactHistory) {
-    let cohesive = p.surface_energy_j_per_m2 > 0.0;
+    let scales = if p.surface_energy_j_per_m2 > 0.0 {
+        let (e, r, g) = (
+            p.effective_modulus_pa,
+            k.effective_radius_m,
+            p.surface_energy_j_per_m2,
+        );
+        let cutoff_overlap_m = jkr::cutoff_overlap_m(e, r, g);
+        if k.overlap_m < cutoff_overlap_m {
+            // beyond the cut-off: spare the second cube root
+            return (ContactForces::default(), ContactHistory::default());
+        }
+        Some(jkr::JkrScales {
+            cutoff_overlap_m,
+            radius_scale_m: jkr::radius_scale_m(e, r, g),
+        })
+    } else {
+        None
+    };
+    evaluate_scaled(p, models, k, history, dt_s, scales)
+}
+
+/// [`evaluate`] with a cohesive pair's [`jkr::JkrScales`] given (they must be
+/// `JkrScales::of` this pair's E*, R*, γ; `None` for a non-cohesive pair):
+/// the same bits without the two cube roots.
+#[inline(always)]
+pub fn evaluate_scaled(
+    p: &PairParameters,
+    models: &ContactModels,
+    k: &ContactKinematics,
+    history: &ContactHistory,
+    dt_s: f64,
+    jkr_scales: Option<jkr::JkrScales>,
+) -> (ContactForces, ContactHistory) {
     let overlap_rate = -k.relative_velocity_m_per_s.dot(k.normal);
     let mut touched = history.touched;
-    let normal: NormalForce = if cohesive {
+    let normal: NormalForce = if let Some(scales) = jkr_scales {
         let e = p.effective_modulus_pa;
         let g = p.surface_energy_j_per_m2;
         let r = k.effective_radius_m;
-        if k.overlap_m < jkr::cutoff_overlap_m(e, r, g) {
+        if k.overlap_m < scales.cutoff_overlap_m {
             return (ContactForces::default(), ContactHistory::default());
         }
         if k.overlap_m >= 0.0 {
@@ -155,7 +187,7 @@ pub fn evaluate(
         if models.cohesion == CohesionModel::JkrHysteretic && !touched {
             return (ContactForces::default(), ContactHistory::default());
         }
-        let (f, a) = jkr::jkr_force(e, r, g, k.overlap_m);
+        let (f, a) = jkr::jkr_force_scaled(scales.radius_scale_m, r, g, k.overlap_m);
         let stiffness = 2.0 * e * a;
         let c = p.damping_factor * (stiffness * k.effective_mass_kg).sqrt();
         NormalForce {

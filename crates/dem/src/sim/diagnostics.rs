@@ -104,7 +104,8 @@ impl Simulation {
             .filter(|&k| p.clump[k] == NO_CLUMP)
             .map(|k| -p.mass_kg[k] * g.dot(p.position_m[k]))
             .sum::<f64>()
-            + (0..c.len())
+            + c.setup_order()
+                .into_iter()
                 .map(|k| -c.mass_kg[k] * g.dot(c.position_m[k]))
                 .sum::<f64>()
     }
@@ -123,7 +124,7 @@ impl Simulation {
                 total += p.mass_kg[k] * p.velocity_m_per_s[k];
             }
         }
-        for c in 0..self.clumps.len() {
+        for c in self.clumps.setup_order() {
             total += self.clumps.mass_kg[c] * self.clumps.velocity_m_per_s[c];
         }
         total
@@ -136,7 +137,12 @@ impl Simulation {
             .filter(|&k| p.clump[k] == NO_CLUMP)
             .map(|k| p.mass_kg[k])
             .sum::<f64>()
-            + self.clumps.mass_kg.iter().sum::<f64>()
+            + self
+                .clumps
+                .setup_order()
+                .into_iter()
+                .map(|c| self.clumps.mass_kg[c])
+                .sum::<f64>()
     }
 
     /// Index of the particle with stable id `id`.

@@ -202,7 +202,7 @@ impl Simulation {
 
     /// Advance one step.
     pub fn step_once(&mut self) -> Result<()> {
-        self.step_fused(None, false).map(|_| ())
+        self.step_fused(None, false, false).map(|_| ())
     }
 
     /// Run `steps` steps: the same bits as `steps` calls of `step_once`, with
@@ -212,18 +212,50 @@ impl Simulation {
     pub fn run(&mut self, steps: u64) -> Result<()> {
         let mut drifted = None;
         for k in 0..steps {
-            drifted = self.step_fused(drifted, k + 1 < steps)?;
+            let more = k + 1 < steps;
+            drifted = self.step_fused(drifted, more, more)?;
         }
         Ok(())
+    }
+
+    /// Run up to `steps` steps, stopping after the first step at whose end
+    /// `stop` holds; returns the steps run. The same bits as `step_once` in
+    /// a loop that checks `stop`, and the state afterwards is a whole step's.
+    /// The clump members' velocities are placed only at the end (as in
+    /// [`Simulation::run`]); the spheres' first half is not fused into the
+    /// gather, since a stop would have to undo it.
+    pub fn run_until(&mut self, steps: u64, mut stop: impl FnMut(&Self) -> bool) -> Result<u64> {
+        for k in 0..steps {
+            let more = k + 1 < steps;
+            self.step_fused(None, false, more)?;
+            if stop(self) {
+                if more {
+                    clump::place_member_velocities(
+                        &self.clumps,
+                        &mut self.particles,
+                        &self.reference_position_m,
+                    );
+                }
+                return Ok(k + 1);
+            }
+        }
+        Ok(steps)
     }
 
     /// One step. `drifted` is `Some(largest squared displacement)` when the
     /// previous step's gather already did this step's first half for the
     /// spheres. With `drift_next` (and no clumps, whose members the clump
     /// stage moves after the gather) the gather does the next step's first
-    /// half too and this returns its largest squared displacement. The
-    /// arithmetic is the same either way, so are the bits.
-    fn step_fused(&mut self, drifted: Option<f64>, drift_next: bool) -> Result<Option<f64>> {
+    /// half too and this returns its largest squared displacement. With
+    /// `next_places_members` the clump members' velocities are left for the
+    /// next step's first half to place. The arithmetic is the same either
+    /// way, so are the bits.
+    fn step_fused(
+        &mut self,
+        drifted: Option<f64>,
+        drift_next: bool,
+        next_places_members: bool,
+    ) -> Result<Option<f64>> {
         let t0 = Instant::now();
         let max_disp2 = match drifted {
             Some(d) => d,
@@ -280,7 +312,7 @@ impl Simulation {
 
         let t0 = Instant::now();
         let c = self.clump_step();
-        if drift_next {
+        if next_places_members {
             // the next step's first half places the members anyway
             clump::clump_forces_and_kick(&mut self.clumps, &self.particles, &c)?;
         } else {

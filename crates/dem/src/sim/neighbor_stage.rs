@@ -79,7 +79,7 @@ impl Simulation {
         );
         if sort && !self.clumps.is_empty() {
             self.clumps
-                .refresh_members(&self.particles.clump, &self.particles.id);
+                .follow_store(&mut self.particles.clump, &self.particles.id);
         }
         tool::rescan_all_tools(
             &mut self.tools,

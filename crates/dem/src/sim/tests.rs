@@ -331,3 +331,66 @@ fn fused_run_gives_the_bits_of_single_steps_with_clumps() {
     }
     assert!(members > 100, "{members} members");
 }
+
+/// `run_until` stops after the first step at whose end its condition holds,
+/// with the bits (member velocities included) of single steps.
+#[test]
+fn run_until_stops_where_told_with_the_bits_of_single_steps() {
+    let (mut until, mut single) = (falling_clumps(), falling_clumps());
+    let done = until.run_until(5000, |s| s.step == 1234).unwrap();
+    assert_eq!((done, until.step), (1234, 1234));
+    for _ in 0..1234 {
+        single.step_once().unwrap();
+    }
+    assert_eq!(until.state_bytes(), single.state_bytes());
+    assert_eq!(
+        until.particles.velocity_m_per_s,
+        single.particles.velocity_m_per_s
+    );
+    // and without a stop it runs every step
+    assert_eq!(until.run_until(7, |_| false).unwrap(), 7);
+    assert_eq!(until.step, 1241);
+}
+
+/// After a run with cell sorts the clumps are numbered in the order their
+/// first members appear in the store, and `setup_order` still lists them as
+/// the scene gave them (by template, here).
+#[test]
+fn clumps_are_renumbered_in_store_order_and_keep_their_setup_order() {
+    let mut sim = falling_clumps();
+    // the scene's clumps: bodies k = 0..72 but every sixth, template k % 2
+    let templates_at_setup: Vec<u32> = (0..72).filter(|k| k % 6 != 5).map(|k| k % 2).collect();
+    sim.run(1500).unwrap();
+    assert!(sim.rebuilds >= 4, "{} rebuilds", sim.rebuilds);
+    let c = &sim.clumps;
+    let mut seen = vec![false; c.len()];
+    let mut next = 0;
+    for &k in &sim.particles.clump {
+        if k != NO_CLUMP && !seen[k as usize] {
+            assert_eq!(k as usize, next, "clump numbers follow the store");
+            seen[k as usize] = true;
+            next += 1;
+        }
+    }
+    assert_eq!(next, c.len());
+    assert!(
+        c.first_member_id.windows(2).any(|w| w[0] > w[1]),
+        "the case must renumber its clumps"
+    );
+    let order = c.setup_order();
+    let templates: Vec<u32> = order.iter().map(|&k| c.template[k]).collect();
+    assert_eq!(templates, templates_at_setup);
+    let numbers = c.setup_numbers();
+    for (rank, &k) in order.iter().enumerate() {
+        assert_eq!(numbers[k] as usize, rank);
+    }
+    // every member still belongs to its body: at its offset from the centre
+    let p = &sim.particles;
+    for k in 0..p.len() {
+        if p.clump[k] != NO_CLUMP {
+            let b = p.clump[k] as usize;
+            let r = c.orientation[b] * p.body_offset_m[k];
+            assert!((c.position_m[b] + r - p.position_m[k]).length() < 1e-12);
+        }
+    }
+}

@@ -242,11 +242,9 @@ pub fn simulate(scenario: &Scenario, opts: &RunOptions) -> Result<Outcome, RunEr
             // a few hundred steps at most between two looks at Ctrl-C
             next = next.min(k + 200);
             // the schedule ends inside a step; stop stepping once it has
-            let mut n = 0;
-            while sim.step < next && !sim.tools[0].finished() {
-                sim.step_once().map_err(err)?;
-                n += 1;
-            }
+            let n = sim
+                .run_until(next.saturating_sub(sim.step), |s| s.tools[0].finished())
+                .map_err(err)?;
             let k = sim.step;
             if n == 0 {
                 break;

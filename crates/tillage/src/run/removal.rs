@@ -111,14 +111,15 @@ pub fn remove_overlapping(
     scene.spheres.retain(|_| keep_sphere.next().unwrap_or(true));
     removed.bodies += drop_free.len();
     removed.spheres += drop_free.len();
-    let mut c = 0;
+    // scene.clumps lists the clumps in set-up order (`bed::scene_of`)
+    let mut order = sim.clumps.setup_order().into_iter();
     scene.clumps.retain(|_| {
+        let c = order.next().expect("one scene clump per clump");
         let keep = !drop_clump[c];
         if !keep {
             removed.bodies += 1;
             removed.spheres += sim.clumps.members_of(c).len();
         }
-        c += 1;
         keep
     });
     removed

@@ -13,7 +13,7 @@ use crate::material::PairParameters;
 
 use super::j_side::JSide;
 use super::pairs::{BlockOutputs, BlockTask, PairStage, PREFETCH_AHEAD};
-use super::scalar::scalar_particle;
+use super::scalar::{scalar_particle, JkrMemo};
 
 /// The blocks of a stage on the batched laws.
 pub(super) struct BatchedBlocks<'s, 'a> {
@@ -92,6 +92,8 @@ impl BlockTask for BatchedBlocks<'_, '_> {
         let s = self.stage;
         let first = block * self.block_len;
         let mut b = PairBatch::default();
+        // (no cohesion on the batched laws: the memo stays empty)
+        let mut memo = JkrMemo::new();
         if let Some(p) = self.uniform {
             b.fill_parameters(p);
         }
@@ -108,7 +110,7 @@ impl BlockTask for BatchedBlocks<'_, '_> {
                 // a crowded particle: one batch per LANES contacts would split its
                 // sum, so evaluate it with the scalar law (same bits)
                 // SAFETY: particle i is this block's (this fn's contract)
-                let (f, t, r) = unsafe { scalar_particle(s, i) };
+                let (f, t, r) = unsafe { scalar_particle(s, i, &mut memo) };
                 out.force_n[i - first] = f;
                 out.torque_nm[i - first] = t;
                 out.rolling_moment_nm[i - first] = r;

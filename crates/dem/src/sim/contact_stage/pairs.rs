@@ -242,6 +242,17 @@ impl<'a> PairStage<'a> {
         }
     }
 
+    /// Ask the cache for what pair `k` (of any particle's run) will touch:
+    /// body j's position, and body j's sum of the pair's route (no-op past
+    /// the end).
+    #[inline(always)]
+    pub(super) fn prefetch_pair(&self, k: usize) {
+        if let Some(e) = self.pairs.get(k) {
+            self.prefetch_position(k);
+            self.prefetch_j_sum(e.i as usize, e.j as usize);
+        }
+    }
+
     /// Hint the cache to load the position of pair `k`'s body j (no-op past
     /// the end).
     #[inline(always)]

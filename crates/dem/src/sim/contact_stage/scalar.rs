@@ -5,10 +5,48 @@
 use glam::DVec3;
 
 use crate::contact::geometry::{pair_input, pair_rolling_inertia_kg_m2, spheres_apart};
+use crate::contact::jkr::JkrScales;
 use crate::contact::{self, StoredHistory};
+use crate::material::PairParameters;
 
 use super::j_side::JSide;
-use super::pairs::{BlockOutputs, BlockTask, PairStage};
+use super::pairs::{BlockOutputs, BlockTask, PairStage, PREFETCH_AHEAD};
+
+/// The [`JkrScales`] of the JKR pairs met last, by material pair and R*
+/// (a handful of radius pairs per bed): two cube roots per contact spared,
+/// the same bits as computing them.
+pub(super) struct JkrMemo {
+    keys: [(u64, usize); JKR_MEMO_SLOTS],
+    scales: [JkrScales; JKR_MEMO_SLOTS],
+}
+
+const JKR_MEMO_SLOTS: usize = 8;
+
+impl JkrMemo {
+    pub(super) fn new() -> Self {
+        JkrMemo {
+            // no pair parameters live at address 0
+            keys: [(0, 0); JKR_MEMO_SLOTS],
+            scales: [JkrScales {
+                cutoff_overlap_m: 0.0,
+                radius_scale_m: 0.0,
+            }; JKR_MEMO_SLOTS],
+        }
+    }
+
+    /// `JkrScales::of` the pair `p` at effective radius `r_star_m`.
+    #[inline]
+    fn scales(&mut self, p: &PairParameters, r_star_m: f64) -> JkrScales {
+        let key = (r_star_m.to_bits(), p as *const PairParameters as usize);
+        let slot = ((key.0 ^ (key.0 >> 29) ^ (key.1 as u64 >> 4)) as usize) % JKR_MEMO_SLOTS;
+        if self.keys[slot] != key {
+            self.keys[slot] = key;
+            self.scales[slot] =
+                JkrScales::of(p.effective_modulus_pa, r_star_m, p.surface_energy_j_per_m2);
+        }
+        self.scales[slot]
+    }
+}
 
 /// Particle `i`'s pairs as body i on the scalar law: its weight plus its
 /// shares of force, torque and EDEM rolling moment; body j's shares are handed
@@ -17,7 +55,11 @@ use super::pairs::{BlockOutputs, BlockTask, PairStage};
 /// # Safety
 /// The block contract of [`PairStage`]: the caller is the task of i's block.
 #[inline]
-pub(super) unsafe fn scalar_particle(s: &PairStage, i: usize) -> (DVec3, DVec3, f64) {
+pub(super) unsafe fn scalar_particle(
+    s: &PairStage,
+    i: usize,
+    memo: &mut JkrMemo,
+) -> (DVec3, DVec3, f64) {
     let mut force = s.weight(i);
     let mut torque = DVec3::ZERO;
     let mut rolling = 0.0;
@@ -27,6 +69,9 @@ pub(super) unsafe fn scalar_particle(s: &PairStage, i: usize) -> (DVec3, DVec3, 
     let run = a as usize..(a + len) as usize;
     for (k, e) in run.clone().zip(&s.pairs[run]) {
         let j = e.j as usize;
+        // body j's sum is far in memory (a neighbour in the next cell row or
+        // layer): ask for it ahead, across the particles' runs
+        s.prefetch_pair(k + PREFETCH_AHEAD);
         // SAFETY: k is in i's run, and i is the calling task's (this fn's contract)
         let h = unsafe { s.history(k) };
         let params = s.materials.pair(mat_i, s.mat[j] as usize);
@@ -56,16 +101,15 @@ pub(super) unsafe fn scalar_particle(s: &PairStage, i: usize) -> (DVec3, DVec3, 
             )
         {
             // The gap exceeds the bound (half of it added to each radius), so
-            // the pair is beyond any JKR cut-off: `evaluate` would return zero forces and
-            // a cleared history. Do exactly what that result does below (the
-            // zero sums included: adding +0.0 turns a −0.0 into +0.0), without
-            // building the pair's kinematics and two cube roots for it.
+            // the pair is beyond any JKR cut-off: `evaluate` would return zero
+            // forces and a cleared history. Treat it as an apart pair instead
+            // of building its kinematics: its zero shares are not added, which
+            // leaves every sum's bits as they were, because the sums start at
+            // +0 and IEEE addition gives −0 only from two −0 terms, so adding
+            // +0 never changes one.
             // SAFETY: as above
-            unsafe { s.hand_to_j(k, i, j, JSide::default()) };
-            force += DVec3::ZERO;
-            torque += DVec3::ZERO;
-            rolling += 0.0;
-            *h = StoredHistory::from(&contact::ContactHistory::default());
+            unsafe { s.apart(k, i, j) };
+            *h = StoredHistory::default();
             if s.rolling_springs {
                 // SAFETY: as above
                 unsafe { s.set_rolling_spring(k, DVec3::ZERO) };
@@ -88,7 +132,9 @@ pub(super) unsafe fn scalar_particle(s: &PairStage, i: usize) -> (DVec3, DVec3, 
             DVec3::ZERO
         };
         let old = h.with_rolling(old_roll);
-        let (f, nh) = contact::evaluate(params, &s.models, &kin, &old, s.dt_s);
+        let scales = (params.surface_energy_j_per_m2 > 0.0)
+            .then(|| memo.scales(params, kin.effective_radius_m));
+        let (f, nh) = contact::evaluate_scaled(params, &s.models, &kin, &old, s.dt_s, scales);
         let side = JSide {
             force_i_n: f.force_i_n,
             torque_j_nm: f.torque_j_nm,
@@ -117,6 +163,7 @@ pub(super) struct ScalarBlocks<'s, 'a> {
 impl BlockTask for ScalarBlocks<'_, '_> {
     unsafe fn run(&self, block: usize, out: BlockOutputs<'_>) {
         let first = block * self.block_len;
+        let mut memo = JkrMemo::new();
         for (q, ((f_out, t_out), r_out)) in out
             .force_n
             .iter_mut()
@@ -126,7 +173,7 @@ impl BlockTask for ScalarBlocks<'_, '_> {
         {
             // SAFETY: particle first + q is in this block, which is the
             // caller's alone (this fn's contract)
-            (*f_out, *t_out, *r_out) = unsafe { scalar_particle(self.stage, first + q) };
+            (*f_out, *t_out, *r_out) = unsafe { scalar_particle(self.stage, first + q, &mut memo) };
         }
     }
 }
