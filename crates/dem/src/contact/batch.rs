@@ -11,8 +11,9 @@
 
 use glam::DVec3;
 
+use super::jkr::{self, JkrScales};
 use super::{ContactKinematics, ContactModels};
-use crate::material::{MaterialTable, PairParameters, RollingModel};
+use crate::material::{CohesionModel, MaterialTable, PairParameters, RollingModel};
 
 /// The rolling law a batch evaluates (chosen once per contact stage).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -28,13 +29,11 @@ pub enum BatchRolling {
 
 impl BatchRolling {
     /// The batched law for these models and materials, or `None` where the
-    /// scalar law must run (any cohesive pair, elastic–plastic rolling).
+    /// scalar law must run (elastic–plastic rolling, hysteretic JKR). With any
+    /// cohesive pair ([`needs_cohesive_kernel`]) the batch runs
+    /// [`PairBatch::evaluate_cohesive`].
     pub fn for_models(models: &ContactModels, materials: &MaterialTable) -> Option<Self> {
-        if materials
-            .pairs
-            .iter()
-            .any(|q| q.surface_energy_j_per_m2 != 0.0)
-        {
+        if needs_cohesive_kernel(materials) && models.cohesion != CohesionModel::Jkr {
             return None;
         }
         match models.rolling {
@@ -43,6 +42,15 @@ impl BatchRolling {
             RollingModel::ElasticPlastic { .. } => None,
         }
     }
+}
+
+/// Whether any pair of the table is cohesive, so that batches need
+/// [`PairBatch::evaluate_cohesive`].
+pub fn needs_cohesive_kernel(materials: &MaterialTable) -> bool {
+    materials
+        .pairs
+        .iter()
+        .any(|q| q.surface_energy_j_per_m2 != 0.0)
 }
 
 /// Contacts per batch.
@@ -72,6 +80,13 @@ pub struct PairBatch {
     pub friction: [f64; LANES],
     pub rolling_friction: [f64; LANES],
     pub tangential_damping_ratio: [f64; LANES],
+    // inputs of the cohesive kernel ([`PairBatch::evaluate_cohesive`]): per
+    // lane γ (0: a Hertz lane), the pair's JKR scales, the touched flag
+    pub surface_energy_j_per_m2: [f64; LANES],
+    pub cutoff_overlap_m: [f64; LANES],
+    pub radius_scale_m: [f64; LANES],
+    /// Touched flag on entry, the new one on return (cohesive kernel only).
+    pub touched: [bool; LANES],
     // outputs
     pub force_i_n: [[f64; LANES]; 3],
     pub torque_i_nm: [[f64; LANES]; 3],
@@ -111,6 +126,10 @@ impl Default for PairBatch {
             friction: z,
             rolling_friction: z,
             tangential_damping_ratio: z,
+            surface_energy_j_per_m2: z,
+            cutoff_overlap_m: z,
+            radius_scale_m: z,
+            touched: [false; LANES],
             force_i_n: z3,
             torque_i_nm: z3,
             torque_j_nm: z3,
@@ -171,6 +190,31 @@ impl PairBatch {
         self.friction[l] = p.friction;
         self.rolling_friction[l] = p.rolling_friction;
         self.tangential_damping_ratio[l] = p.tangential_damping_ratio;
+    }
+
+    /// Append one contact for [`Self::evaluate_cohesive`]: its pair
+    /// parameters, its JKR scales (`JkrScales::of` the pair's E*, R*, γ;
+    /// `None` for a pair without cohesion) and its touched flag.
+    #[inline]
+    pub fn push_cohesive(
+        &mut self,
+        c: &BatchInput,
+        p: &PairParameters,
+        scales: Option<JkrScales>,
+        touched: bool,
+        pair: u32,
+        owner: u32,
+    ) {
+        let l = self.len;
+        self.push(c, p, pair, owner);
+        self.surface_energy_j_per_m2[l] = p.surface_energy_j_per_m2;
+        let s = scales.unwrap_or(JkrScales {
+            cutoff_overlap_m: 0.0,
+            radius_scale_m: 0.0,
+        });
+        self.cutoff_overlap_m[l] = s.cutoff_overlap_m;
+        self.radius_scale_m[l] = s.radius_scale_m;
+        self.touched[l] = touched;
     }
 
     /// Set every lane's pair parameters to `p`: where all contacts share one
@@ -248,34 +292,91 @@ impl PairBatch {
     /// law `rolling`); a lane with `overlap_m <= 0` gives zero force and history.
     pub fn evaluate(&mut self, dt_s: f64, rolling: BatchRolling) {
         match rolling {
-            BatchRolling::Edem => self.evaluate_dispatch::<false>(dt_s),
-            BatchRolling::Relative => self.evaluate_dispatch::<true>(dt_s),
+            BatchRolling::Edem => self.evaluate_dispatch::<false, false>(dt_s),
+            BatchRolling::Relative => self.evaluate_dispatch::<true, false>(dt_s),
+        }
+    }
+
+    /// [`Self::evaluate`] for lanes pushed by [`Self::push_cohesive`]: a lane
+    /// with γ > 0 takes EDEM's JKR (`CohesionModel::Jkr`) and is in range down
+    /// to its cut-off overlap, where it gives zero force and a cleared
+    /// history; the others take Hertz. The touched flags are updated.
+    pub fn evaluate_cohesive(&mut self, dt_s: f64, rolling: BatchRolling) {
+        match rolling {
+            BatchRolling::Edem => self.evaluate_dispatch::<false, true>(dt_s),
+            BatchRolling::Relative => self.evaluate_dispatch::<true, true>(dt_s),
         }
     }
 
     #[inline(always)]
-    fn evaluate_dispatch<const RELATIVE: bool>(&mut self, dt_s: f64) {
+    fn evaluate_dispatch<const RELATIVE: bool, const COHESIVE: bool>(&mut self, dt_s: f64) {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2 (checked just above)
-                unsafe { self.evaluate_avx2::<RELATIVE>(dt_s) };
+                unsafe { self.evaluate_avx2::<RELATIVE, COHESIVE>(dt_s) };
                 return;
             }
         }
-        self.evaluate_generic::<RELATIVE>(dt_s);
+        self.evaluate_generic::<RELATIVE, COHESIVE>(dt_s);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn evaluate_avx2<const RELATIVE: bool>(&mut self, dt_s: f64) {
-        self.evaluate_generic::<RELATIVE>(dt_s);
+    unsafe fn evaluate_avx2<const RELATIVE: bool, const COHESIVE: bool>(&mut self, dt_s: f64) {
+        self.evaluate_generic::<RELATIVE, COHESIVE>(dt_s);
     }
 
-    /// `RELATIVE` picks the rolling law at compile time (see [`BatchRolling`]).
+    /// The stable-branch roots u of the JKR lanes in range
+    /// ([`jkr::scaled_root`], iteration by iteration across the lanes so that
+    /// their divisions overlap; each lane stops where the scalar loop stops,
+    /// so the roots have its bits). Other lanes get 0.
     #[inline(always)]
-    fn evaluate_generic<const RELATIVE: bool>(&mut self, dt_s: f64) {
+    fn jkr_roots(&self, len: usize, root: &mut [f64; LANES]) {
+        let mut d = [0.0; LANES];
+        let mut done = [true; LANES];
+        for l in 0..len {
+            let (ri, rj) = (self.radius_i_m[l], self.radius_j_m[l]);
+            let (mi, mj) = (self.mass_i_kg[l], self.mass_j_kg[l]);
+            let sum = ri + rj;
+            let overlap = sum - self.distance2_m2[l].sqrt();
+            let inv = 1.0 / (sum * (mi + mj));
+            let effective_radius = ri * rj * (mi + mj) * inv;
+            let a_scale = self.radius_scale_m[l];
+            let d_scale = a_scale * a_scale / effective_radius;
+            let live = self.surface_energy_j_per_m2[l] > 0.0 && overlap >= self.cutoff_overlap_m[l];
+            d[l] = if live { overlap / d_scale } else { 0.0 };
+            done[l] = !live;
+            root[l] = jkr::CBRT_2 + d[l].max(0.0).sqrt().sqrt();
+        }
+        for _ in 0..jkr::ROOT_ITERATIONS {
+            let mut all = true;
+            for l in 0..len {
+                let u = root[l];
+                let f = u * u * u * u - 2.0 * u - d[l];
+                let df = 4.0 * u * u * u - 2.0;
+                let step = f / df;
+                let next = u - step;
+                let converged = step.abs() <= 1e-15 * next;
+                root[l] = if done[l] { u } else { next };
+                done[l] = done[l] || converged;
+                all &= done[l];
+            }
+            if all {
+                break;
+            }
+        }
+    }
+
+    /// `RELATIVE` picks the rolling law at compile time (see [`BatchRolling`]),
+    /// `COHESIVE` the JKR lanes of [`Self::evaluate_cohesive`].
+    #[inline(always)]
+    fn evaluate_generic<const RELATIVE: bool, const COHESIVE: bool>(&mut self, dt_s: f64) {
         let len = self.len.min(LANES);
+        let mut root = [0.0; LANES];
+        if COHESIVE {
+            self.jkr_roots(len, &mut root);
+        }
         let [dx, dy, dz] = &self.separation_m;
         let [vix, viy, viz] = &self.velocity_i;
         let [vjx, vjy, vjz] = &self.velocity_j;
@@ -319,12 +420,37 @@ impl PairBatch {
             // the scalar law's dot products: (x·x + y·y) + z·z
             let v_dot_n = vx * nx + vy * ny + vz * nz;
             let overlap_rate = -v_dot_n;
-            // Hertz normal force
-            let a = (effective_radius * overlap).sqrt();
-            let elastic = 4.0 / 3.0 * e * a * overlap;
+            // Hertz normal force, or on a JKR lane the printed JKR curve
+            // (`contact::evaluate_scaled`'s operations)
+            let jkr_lane = COHESIVE && self.surface_energy_j_per_m2[l] > 0.0;
+            let (a, elastic) = if jkr_lane {
+                let u = root[l];
+                let u3 = u * u * u;
+                let gamma = self.surface_energy_j_per_m2[l];
+                let f = std::f64::consts::PI
+                    * gamma
+                    * effective_radius
+                    * (4.0 / 3.0 * u3 * u3 - 4.0 * u3);
+                (self.radius_scale_m[l] * u * u, f)
+            } else {
+                let a = (effective_radius * overlap).sqrt();
+                (a, 4.0 / 3.0 * e * a * overlap)
+            };
             let stiffness = 2.0 * e * a;
             let c = self.damping_factor[l] * (stiffness * effective_mass).sqrt();
             let total = elastic + c * overlap_rate;
+            // the Coulomb and rolling limits' normal force: the elastic force,
+            // or JKR's repulsive (Hertzian) part
+            let limit_n = if jkr_lane {
+                4.0 * e * a * a * a / (3.0 * effective_radius)
+            } else {
+                elastic
+            };
+            let in_range = if jkr_lane {
+                overlap >= self.cutoff_overlap_m[l]
+            } else {
+                overlap > 0.0
+            };
             // tangential velocity and the history rotated into the contact plane
             let (vtx, vty, vtz) = (vx - v_dot_n * nx, vy - v_dot_n * ny, vz - v_dot_n * nz);
             let (ohx, ohy, ohz) = (hx[l], hy[l], hz[l]);
@@ -349,7 +475,7 @@ impl PairBatch {
                 -st * xiy - damping * vty,
                 -st * xiz - damping * vtz,
             );
-            let limit = self.friction[l] * elastic;
+            let limit = self.friction[l] * limit_n;
             let t2 = trx * trx + try_ * try_ + trz * trz;
             let sliding = t2 > limit * limit;
             let degenerate = t2 == 0.0 || limit == 0.0;
@@ -384,8 +510,8 @@ impl PairBatch {
                 // turns a −0 into +0 there)
                 let (wx, wy, wz) = (wix[l] - wjx[l], wiy[l] - wjy[l], wiz[l] - wjz[l]);
                 let w2 = wx * wx + wy * wy + wz * wz;
-                let s = -mur * elastic * effective_radius / w2.sqrt();
-                let none = w2 == 0.0 || elastic <= 0.0 || mur == 0.0;
+                let s = -mur * limit_n * effective_radius / w2.sqrt();
+                let none = w2 == 0.0 || limit_n <= 0.0 || mur == 0.0;
                 let (rx, ry, rz) = if none {
                     (0.0, 0.0, 0.0)
                 } else {
@@ -406,15 +532,20 @@ impl PairBatch {
                     (jx, jy, jz)
                 };
                 (0.0, 0.0)
-            } else if elastic <= 0.0 {
+            } else if limit_n <= 0.0 {
                 // EDEM's rolling torque: only its magnitude here (the integrator
                 // applies the body's sum along its spin, implicitly)
                 (0.0, 0.0)
             } else {
-                (mur * elastic * rli, mur * elastic * rlj)
+                (mur * limit_n * rli, mur * limit_n * rlj)
             };
-            let touching = overlap > 0.0;
-            let pick = |x: f64| if touching { x } else { 0.0 };
+            if COHESIVE {
+                // JKR: touched once the surfaces meet, cleared out of range;
+                // Hertz keeps the flag while touching
+                let t = self.touched[l];
+                self.touched[l] = in_range && if jkr_lane { t || overlap >= 0.0 } else { t };
+            }
+            let pick = |x: f64| if in_range { x } else { 0.0 };
             fx[l] = pick(total * nx + ftx);
             fy[l] = pick(total * ny + fty);
             fz[l] = pick(total * nz + ftz);
@@ -611,6 +742,150 @@ mod tests {
         );
     }
 
+    /// The cohesive kernel gives the scalar law's bits on JKR and Hertz lanes
+    /// side by side: gaps beyond and inside the cut-off, overlaps, both
+    /// touched flags, sticking and sliding, both rolling laws.
+    fn cohesive_batch_matches_the_scalar_law(rolling: RollingModel, law: BatchRolling) {
+        use crate::contact::jkr::JkrScales;
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
+        let m = Material::new("soil", 2100.0, 2.6e6, 0.3);
+        let mut params = Vec::new();
+        for gamma in [0.0, 1.2, 5.9] {
+            for (mu, mur) in [(0.0, 0.0), (0.4, 0.0), (0.5, 0.3)] {
+                params.push(mix(
+                    &m,
+                    &m,
+                    &Interaction {
+                        restitution: 0.4,
+                        friction: mu,
+                        rolling_friction: mur,
+                        surface_energy_j_per_m2: gamma,
+                    },
+                ));
+            }
+        }
+        let models = ContactModels {
+            rolling,
+            ..Default::default()
+        };
+        let dt = 3e-5;
+        let mut batch = PairBatch::default();
+        let mut expected = Vec::new();
+        let (mut beyond, mut in_gap, mut sliding_jkr, mut touching) = (0, 0, 0, 0);
+        for case in 0..30 * LANES {
+            let p = &params[case % params.len()];
+            let n = vec3(&mut rng, 1.0).normalize();
+            let (ri, rj) = (0.01, if case % 3 == 0 { 0.01 } else { 0.012 });
+            let (mi, mj) = (rng.random_range(1e-3..1e-2), rng.random_range(1e-3..1e-2));
+            let inv = 1.0 / ((ri + rj) * (mi + mj));
+            let r_star = ri * rj * (mi + mj) * inv;
+            let cutoff = crate::contact::interaction_threshold_m(p, r_star);
+            let overlap = match case % 4 {
+                0 => rng.random_range(1.5 * cutoff.min(-1e-6)..0.0),
+                _ => rng.random_range(-1e-7..3e-4),
+            };
+            let d = n * (ri + rj - overlap);
+            let h = match case % 5 {
+                0 => DVec3::ZERO,
+                _ => vec3(&mut rng, 1e-7 * 30f64.powi((case % 4) as i32)),
+            };
+            let input = BatchInput {
+                separation_m: d,
+                distance2_m2: d.length_squared(),
+                radius_i_m: ri,
+                radius_j_m: rj,
+                mass_i_kg: mi,
+                mass_j_kg: mj,
+                velocity_i_m_per_s: vec3(&mut rng, 0.5),
+                velocity_j_m_per_s: vec3(&mut rng, 0.5),
+                omega_i_rad_per_s: vec3(&mut rng, 5.0),
+                omega_j_rad_per_s: if case % 11 == 0 {
+                    DVec3::ZERO
+                } else {
+                    vec3(&mut rng, 5.0)
+                },
+                tangential_m: h,
+            };
+            let k = input.kinematics();
+            let touched = case % 7 < 3;
+            let old = ContactHistory {
+                tangential_m: h,
+                touched,
+                ..Default::default()
+            };
+            let (f, nh) = evaluate(p, &models, &k, &old, dt);
+            if p.surface_energy_j_per_m2 > 0.0 {
+                if k.overlap_m < cutoff {
+                    beyond += 1;
+                } else if k.overlap_m < 0.0 {
+                    in_gap += 1;
+                } else {
+                    touching += 1;
+                    let t = f.force_i_n - f.force_i_n.dot(k.normal) * k.normal;
+                    if p.friction > 0.0 && nh.tangential_m.length() < 0.999 * (h + 1e-30).length() {
+                        sliding_jkr += (t.length() > 0.0) as usize;
+                    }
+                }
+            }
+            expected.push((f, nh));
+            let scales = (p.surface_energy_j_per_m2 > 0.0).then(|| {
+                JkrScales::of(
+                    p.effective_modulus_pa,
+                    k.effective_radius_m,
+                    p.surface_energy_j_per_m2,
+                )
+            });
+            batch.push_cohesive(&input, p, scales, touched, case as u32, 0);
+            if batch.is_full() {
+                batch.evaluate_cohesive(dt, law);
+                for (l, (f, nh)) in expected.drain(..).enumerate() {
+                    let at = format!("{law:?}, case {case}, lane {l}");
+                    assert_eq!(bits(batch.force_i(l)), bits(f.force_i_n), "force, {at}");
+                    assert_eq!(
+                        bits(batch.torque_i(l)),
+                        bits(f.torque_i_nm),
+                        "torque i, {at}"
+                    );
+                    assert_eq!(
+                        bits(batch.torque_j(l)),
+                        bits(f.torque_j_nm),
+                        "torque j, {at}"
+                    );
+                    assert_eq!(
+                        bits(batch.tangential(l)),
+                        bits(nh.tangential_m),
+                        "history, {at}"
+                    );
+                    assert_eq!(batch.touched[l], nh.touched, "touched, {at}");
+                    assert_eq!(
+                        batch.rolling_i(l).to_bits(),
+                        f.rolling_i_nm.to_bits(),
+                        "rolling i, {at}"
+                    );
+                    assert_eq!(
+                        batch.rolling_j(l).to_bits(),
+                        f.rolling_j_nm.to_bits(),
+                        "rolling j, {at}"
+                    );
+                }
+                batch.len = 0;
+            }
+        }
+        assert!(
+            beyond > 50 && in_gap > 50 && touching > 200 && sliding_jkr > 20,
+            "{beyond} beyond, {in_gap} in the gap, {touching} touching, {sliding_jkr} sliding"
+        );
+    }
+
+    #[test]
+    fn cohesive_batch_matches_the_scalar_law_bit_for_bit() {
+        cohesive_batch_matches_the_scalar_law(RollingModel::ConstantTorque, BatchRolling::Edem);
+        cohesive_batch_matches_the_scalar_law(
+            RollingModel::RelativeConstantTorque,
+            BatchRolling::Relative,
+        );
+    }
+
     #[test]
     fn batch_matches_the_scalar_law_bit_for_bit() {
         batch_matches_the_scalar_law(RollingModel::ConstantTorque, BatchRolling::Edem);
@@ -622,7 +897,7 @@ mod tests {
     }
 
     #[test]
-    fn cohesion_and_rolling_springs_stay_on_the_scalar_law() {
+    fn hysteretic_cohesion_and_rolling_springs_stay_on_the_scalar_law() {
         let m = Material::new("grain", 2500.0, 1e7, 0.3);
         let mut table = MaterialTable::new(vec![m], Interaction::default());
         let spring = ContactModels {
@@ -630,6 +905,7 @@ mod tests {
             ..Default::default()
         };
         assert_eq!(BatchRolling::for_models(&spring, &table), None);
+        assert!(!needs_cohesive_kernel(&table));
         table.set_interaction(
             0,
             0,
@@ -638,9 +914,15 @@ mod tests {
                 ..Default::default()
             },
         );
+        assert!(needs_cohesive_kernel(&table));
         assert_eq!(
             BatchRolling::for_models(&ContactModels::default(), &table),
-            None
+            Some(BatchRolling::Edem)
         );
+        let hysteretic = ContactModels {
+            cohesion: CohesionModel::JkrHysteretic,
+            ..Default::default()
+        };
+        assert_eq!(BatchRolling::for_models(&hysteretic, &table), None);
     }
 }

@@ -82,6 +82,15 @@ pub fn pair_input(
     }
 }
 
+/// R* of a pair input, with the operations of [`sphere_sphere`] (the same bits).
+#[inline]
+pub fn effective_radius_m(c: &BatchInput) -> f64 {
+    let (ri, rj) = (c.radius_i_m, c.radius_j_m);
+    let (mi, mj) = (c.mass_i_kg, c.mass_j_kg);
+    let inv = 1.0 / ((ri + rj) * (mi + mj));
+    ri * rj * (mi + mj) * inv
+}
+
 /// Sphere–sphere kinematics of a pair input (the batch repeats these
 /// operations lane by lane, so the two paths give the same bits). Rolling
 /// inertia is left at 0 ([`pair_rolling_inertia_kg_m2`] gives it).

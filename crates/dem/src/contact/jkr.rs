@@ -56,14 +56,17 @@ pub fn cutoff_overlap_m(e_star: f64, r_star: f64, gamma: f64) -> f64 {
 
 /// 2^{1/3}, the root of u⁴ − 2u = 0, as `2f64.cbrt()` gives it (a test
 /// checks the bits): the compiler does not fold that call.
-const CBRT_2: f64 = 1.259_921_049_894_873_2;
+pub(crate) const CBRT_2: f64 = 1.259_921_049_894_873_2;
+
+/// Most Newton steps of [`scaled_root`].
+pub(crate) const ROOT_ITERATIONS: usize = 60;
 
 /// Stable-branch root u of u⁴ − 2u = d (u³ ≥ 1/2). Newton from the right converges
 /// monotonically because the quartic is convex there.
 #[inline]
 pub fn scaled_root(d: f64) -> f64 {
     let mut u = CBRT_2 + d.max(0.0).sqrt().sqrt();
-    for _ in 0..60 {
+    for _ in 0..ROOT_ITERATIONS {
         let f = u * u * u * u - 2.0 * u - d;
         let df = 4.0 * u * u * u - 2.0;
         let step = f / df;

@@ -1,13 +1,13 @@
-//! Sphere pairs on the batched laws (no cohesion; EDEM's or LIGGGHTS'
-//! constant rolling torque): a block's touching pairs go into batches of
-//! [`LANES`] contacts, evaluated together, then summed per particle in run
-//! order. A particle with more than [`LANES`] candidates takes the scalar law
+//! Sphere pairs on the batched laws (Hertz, or EDEM's JKR where a pair is
+//! cohesive; EDEM's or LIGGGHTS' constant rolling torque): a block's pairs in
+//! range go into batches of [`LANES`] contacts, evaluated together, then
+//! summed per particle in run order. A particle with more than [`LANES`] candidates takes the scalar law
 //! (the same bits), so that one particle's sum is never split between batches.
 
 use glam::DVec3;
 
 use crate::contact::batch::{BatchRolling, PairBatch, LANES};
-use crate::contact::geometry::{pair_input, spheres_apart};
+use crate::contact::geometry::{effective_radius_m, pair_input, spheres_apart};
 use crate::contact::StoredHistory;
 use crate::material::PairParameters;
 
@@ -19,6 +19,8 @@ use super::scalar::{scalar_particle, JkrMemo};
 pub(super) struct BatchedBlocks<'s, 'a> {
     pub stage: &'s PairStage<'a>,
     pub rolling_law: BatchRolling,
+    /// Some pair is cohesive: the batches take the cohesive kernel.
+    pub cohesive: bool,
     /// With one particle material (the common case) every contact has the
     /// same pair parameters, set once per batch instead of once per contact.
     pub uniform: Option<&'a PairParameters>,
@@ -49,7 +51,11 @@ impl BatchedBlocks<'_, '_> {
             let j = s.pairs[b.pair[l] as usize].j as usize;
             s.prefetch_j_sum(b.owner[l] as usize, j);
         }
-        b.evaluate(s.dt_s, self.rolling_law);
+        if self.cohesive {
+            b.evaluate_cohesive(s.dt_s, self.rolling_law);
+        } else {
+            b.evaluate(s.dt_s, self.rolling_law);
+        }
         let mut l = 0;
         for q in *pending..upto {
             let mut force = s.weight(q);
@@ -73,7 +79,11 @@ impl BatchedBlocks<'_, '_> {
                     let h = s.history(k);
                     *h = StoredHistory {
                         tangential_m: b.tangential(l),
-                        touched: h.touched && b.overlap_m[l] > 0.0,
+                        touched: if self.cohesive {
+                            b.touched[l]
+                        } else {
+                            h.touched && b.overlap_m[l] > 0.0
+                        },
                     };
                 }
                 l += 1;
@@ -84,6 +94,57 @@ impl BatchedBlocks<'_, '_> {
         }
         b.len = 0;
         *pending = upto;
+    }
+}
+
+impl BatchedBlocks<'_, '_> {
+    /// Pair `k` = (i, j) at separation `d` into the cohesive batch, or marked
+    /// apart: a Hertz pair not touching, or a JKR pair farther than the gap
+    /// bound (as the scalar path decides).
+    ///
+    /// # Safety
+    /// The block contract of [`PairStage`]: k is in the run of i, a particle
+    /// of the calling task's block.
+    #[inline]
+    unsafe fn push_cohesive(
+        &self,
+        b: &mut PairBatch,
+        memo: &mut JkrMemo,
+        k: usize,
+        i: usize,
+        d: glam::DVec3,
+        dist2: f64,
+    ) {
+        let s = self.stage;
+        let j = s.pairs[k].j as usize;
+        // SAFETY: the caller's contract
+        let h = unsafe { s.history(k) };
+        let (ri, rj) = (s.rad[i], s.rad[j]);
+        let params = s.materials.pair(s.mat[i] as usize, s.mat[j] as usize);
+        let jkr = params.surface_energy_j_per_m2 != 0.0;
+        let apart = if jkr {
+            // beyond any cut-off (see the scalar path)
+            ri <= 1.0
+                && rj <= 1.0
+                && spheres_apart(
+                    dist2,
+                    ri + 0.5 * s.cohesive_gap_bound_m,
+                    rj + 0.5 * s.cohesive_gap_bound_m,
+                )
+        } else {
+            spheres_apart(dist2, ri, rj)
+        };
+        if apart {
+            // SAFETY: the caller's contract
+            unsafe { s.apart(k, i, j) };
+            if jkr || h.is_active() {
+                *h = StoredHistory::default();
+            }
+            return;
+        }
+        let input = pair_input(&s.sphere(i), &s.sphere(j), d, dist2, h.tangential_m);
+        let scales = jkr.then(|| memo.scales(params, effective_radius_m(&input)));
+        b.push_cohesive(&input, params, scales, h.touched, k as u32, i as u32);
     }
 }
 
@@ -127,6 +188,11 @@ impl BlockTask for BatchedBlocks<'_, '_> {
                 let h = unsafe { s.history(k) };
                 let d = body_i.position_m - s.pos[j];
                 let dist2 = d.length_squared();
+                if self.cohesive {
+                    // SAFETY: as above
+                    unsafe { self.push_cohesive(&mut b, &mut memo, k, i, d, dist2) };
+                    continue;
+                }
                 if spheres_apart(dist2, body_i.radius_m, s.rad[j]) {
                     // SAFETY: as above
                     unsafe { s.apart(k, i, j) };

@@ -134,7 +134,8 @@ pub(super) fn contact_forces(c: ContactStage) {
     );
     // one task per contact block (it owns the block's `inside` sums)
     let block_len = 1usize << block_shift;
-    // the common laws (no cohesion, EDEM's or LIGGGHTS' constant rolling torque) run in batches
+    // the common laws (Hertz or EDEM's JKR, EDEM's or LIGGGHTS' constant
+    // rolling torque) run in batches
     if let Some(rolling_law) = BatchRolling::for_models(&c.models, c.materials) {
         let mat = stage.mat;
         let uniform = mat
@@ -144,6 +145,7 @@ pub(super) fn contact_forces(c: ContactStage) {
         let task = BatchedBlocks {
             stage: &stage,
             rolling_law,
+            cohesive: crate::contact::batch::needs_cohesive_kernel(c.materials),
             uniform,
             block_len,
         };

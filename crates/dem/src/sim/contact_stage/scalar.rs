@@ -36,7 +36,7 @@ impl JkrMemo {
 
     /// `JkrScales::of` the pair `p` at effective radius `r_star_m`.
     #[inline]
-    fn scales(&mut self, p: &PairParameters, r_star_m: f64) -> JkrScales {
+    pub(super) fn scales(&mut self, p: &PairParameters, r_star_m: f64) -> JkrScales {
         let key = (r_star_m.to_bits(), p as *const PairParameters as usize);
         let slot = ((key.0 ^ (key.0 >> 29) ^ (key.1 as u64 >> 4)) as usize) % JKR_MEMO_SLOTS;
         if self.keys[slot] != key {
