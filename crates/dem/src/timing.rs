@@ -139,3 +139,30 @@ impl StageTimers {
         s
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn each_stage_is_divided_by_its_own_work() {
+        let mut t = StageTimers::default();
+        assert_eq!(t.ns_per_unit(Stage::ContactForce), None);
+        t.totals[Stage::ContactForce as usize] = Duration::from_millis(3);
+        t.totals[Stage::Clumps as usize] = Duration::from_millis(2);
+        t.totals[Stage::GatherIntegrate as usize] = Duration::from_millis(1);
+        t.work = StageWork {
+            steps: 10,
+            sphere_steps: 1000,
+            pair_candidate_steps: 3000,
+            wall_candidate_steps: 50,
+            clump_steps: 400,
+        };
+        assert_eq!(t.ns_per_unit(Stage::ContactForce), Some(1000.0));
+        assert_eq!(t.ns_per_unit(Stage::Clumps), Some(5000.0));
+        assert_eq!(t.ns_per_unit(Stage::GatherIntegrate), Some(1000.0));
+        let table = t.table();
+        assert!(table.contains("1000.0/pair") && table.contains("5000.0/clump"));
+        assert!(table.contains("per step 100 spheres, 300 candidate pairs, 40 clumps"));
+    }
+}

@@ -350,6 +350,12 @@ fn run_until_stops_where_told_with_the_bits_of_single_steps() {
     // and without a stop it runs every step
     assert_eq!(until.run_until(7, |_| false).unwrap(), 7);
     assert_eq!(until.step, 1241);
+    // the stage timers count each step's work once
+    let w = until.timers.work;
+    assert_eq!(w.steps, 1241);
+    assert_eq!(w.sphere_steps, 1241 * until.particles.len() as u64);
+    assert_eq!(w.clump_steps, 1241 * until.clumps.len() as u64);
+    assert!(w.pair_candidate_steps > 0 && w.wall_candidate_steps > 0);
 }
 
 /// After a run with cell sorts the clumps are numbered in the order their
