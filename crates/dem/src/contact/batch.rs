@@ -585,6 +585,44 @@ mod tests {
         [v.x.to_bits(), v.y.to_bits(), v.z.to_bits()]
     }
 
+    /// Lane `l` of an evaluated batch has the bits of the scalar law's
+    /// forces `f` and history `nh`.
+    fn assert_lane_matches(
+        batch: &PairBatch,
+        l: usize,
+        f: &crate::contact::ContactForces,
+        nh: &ContactHistory,
+        at: &str,
+    ) {
+        let at = format!("{at}, lane {l}");
+        assert_eq!(bits(batch.force_i(l)), bits(f.force_i_n), "force, {at}");
+        assert_eq!(
+            bits(batch.torque_i(l)),
+            bits(f.torque_i_nm),
+            "torque i, {at}"
+        );
+        assert_eq!(
+            bits(batch.torque_j(l)),
+            bits(f.torque_j_nm),
+            "torque j, {at}"
+        );
+        assert_eq!(
+            bits(batch.tangential(l)),
+            bits(nh.tangential_m),
+            "history, {at}"
+        );
+        assert_eq!(
+            batch.rolling_i(l).to_bits(),
+            f.rolling_i_nm.to_bits(),
+            "rolling i, {at}"
+        );
+        assert_eq!(
+            batch.rolling_j(l).to_bits(),
+            f.rolling_j_nm.to_bits(),
+            "rolling j, {at}"
+        );
+    }
+
     /// Every lane gives the scalar law's bits (signs of zeros included), across
     /// sticking, sliding, zero history, zero spin, zero relative spin
     /// (co-rotating pairs), walls (no j stop) and no rolling friction.
@@ -699,33 +737,7 @@ mod tests {
             if batch.is_full() {
                 batch.evaluate(dt, law);
                 for (l, (f, nh)) in expected.drain(..).enumerate() {
-                    let at = format!("{law:?}, case {case}, lane {l}");
-                    assert_eq!(bits(batch.force_i(l)), bits(f.force_i_n), "force, {at}");
-                    assert_eq!(
-                        bits(batch.torque_i(l)),
-                        bits(f.torque_i_nm),
-                        "torque i, {at}"
-                    );
-                    assert_eq!(
-                        bits(batch.torque_j(l)),
-                        bits(f.torque_j_nm),
-                        "torque j, {at}"
-                    );
-                    assert_eq!(
-                        bits(batch.tangential(l)),
-                        bits(nh.tangential_m),
-                        "history, {at}"
-                    );
-                    assert_eq!(
-                        batch.rolling_i(l).to_bits(),
-                        f.rolling_i_nm.to_bits(),
-                        "rolling i, {at}"
-                    );
-                    assert_eq!(
-                        batch.rolling_j(l).to_bits(),
-                        f.rolling_j_nm.to_bits(),
-                        "rolling j, {at}"
-                    );
+                    assert_lane_matches(&batch, l, &f, &nh, &format!("{law:?}, case {case}"));
                 }
                 batch.len = 0;
             }
@@ -839,34 +851,9 @@ mod tests {
             if batch.is_full() {
                 batch.evaluate_cohesive(dt, law);
                 for (l, (f, nh)) in expected.drain(..).enumerate() {
-                    let at = format!("{law:?}, case {case}, lane {l}");
-                    assert_eq!(bits(batch.force_i(l)), bits(f.force_i_n), "force, {at}");
-                    assert_eq!(
-                        bits(batch.torque_i(l)),
-                        bits(f.torque_i_nm),
-                        "torque i, {at}"
-                    );
-                    assert_eq!(
-                        bits(batch.torque_j(l)),
-                        bits(f.torque_j_nm),
-                        "torque j, {at}"
-                    );
-                    assert_eq!(
-                        bits(batch.tangential(l)),
-                        bits(nh.tangential_m),
-                        "history, {at}"
-                    );
-                    assert_eq!(batch.touched[l], nh.touched, "touched, {at}");
-                    assert_eq!(
-                        batch.rolling_i(l).to_bits(),
-                        f.rolling_i_nm.to_bits(),
-                        "rolling i, {at}"
-                    );
-                    assert_eq!(
-                        batch.rolling_j(l).to_bits(),
-                        f.rolling_j_nm.to_bits(),
-                        "rolling j, {at}"
-                    );
+                    let at = format!("{law:?}, case {case}");
+                    assert_lane_matches(&batch, l, &f, &nh, &at);
+                    assert_eq!(batch.touched[l], nh.touched, "touched, {at}, lane {l}");
                 }
                 batch.len = 0;
             }
