@@ -7,7 +7,7 @@
 use glam::DVec3;
 
 use crate::contact::batch::{BatchRolling, PairBatch, LANES};
-use crate::contact::geometry::{effective_radius_m, pair_input, spheres_apart};
+use crate::contact::geometry::{effective_radius_m, pair_input, spheres_apart, SphereState};
 use crate::contact::StoredHistory;
 use crate::material::PairParameters;
 
@@ -112,15 +112,15 @@ impl BatchedBlocks<'_, '_> {
         memo: &mut JkrMemo,
         k: usize,
         i: usize,
-        d: glam::DVec3,
-        dist2: f64,
+        (body_i, mat_i): (&SphereState, usize),
+        (d, dist2): (glam::DVec3, f64),
     ) {
         let s = self.stage;
         let j = s.pairs[k].j as usize;
         // SAFETY: the caller's contract
         let h = unsafe { s.history(k) };
-        let (ri, rj) = (s.rad[i], s.rad[j]);
-        let params = s.materials.pair(s.mat[i] as usize, s.mat[j] as usize);
+        let (ri, rj) = (body_i.radius_m, s.rad[j]);
+        let params = s.materials.pair(mat_i, s.mat[j] as usize);
         let jkr = params.surface_energy_j_per_m2 != 0.0;
         let apart = if jkr {
             // beyond any cut-off (see the scalar path)
@@ -142,7 +142,7 @@ impl BatchedBlocks<'_, '_> {
             }
             return;
         }
-        let input = pair_input(&s.sphere(i), &s.sphere(j), d, dist2, h.tangential_m);
+        let input = pair_input(body_i, &s.sphere(j), d, dist2, h.tangential_m);
         let scales = jkr.then(|| memo.scales(params, effective_radius_m(&input)));
         b.push_cohesive(&input, params, scales, h.touched, k as u32, i as u32);
     }
@@ -190,7 +190,9 @@ impl BlockTask for BatchedBlocks<'_, '_> {
                 let dist2 = d.length_squared();
                 if self.cohesive {
                     // SAFETY: as above
-                    unsafe { self.push_cohesive(&mut b, &mut memo, k, i, d, dist2) };
+                    unsafe {
+                        self.push_cohesive(&mut b, &mut memo, k, i, (&body_i, mat_i), (d, dist2))
+                    };
                     continue;
                 }
                 if spheres_apart(dist2, body_i.radius_m, s.rad[j]) {
