@@ -144,14 +144,7 @@ impl ClumpBodies {
         for c in clump_of.iter_mut().filter(|c| **c != NO_CLUMP) {
             *c = r.new_of_old[*c as usize];
         }
-        /// `v` reordered by `order` through `tmp`, which takes v's old buffer
-        /// (every array of a type passes through one buffer: no allocation
-        /// once they have all reached n).
-        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
-            tmp.clear();
-            tmp.extend(order.iter().map(|&o| v[o as usize]));
-            std::mem::swap(v, tmp);
-        }
+        use crate::particles::reorder as apply;
         let o = &r.order;
         apply(&mut self.template, o, &mut r.u32s);
         apply(&mut self.first_member_id, o, &mut r.u32s);

@@ -172,22 +172,7 @@ impl ParticleStore {
     /// Reorder all arrays by `order` (new index k takes old index order[k]);
     /// `scratch` keeps its capacity, so repeated sorts do not allocate.
     pub(crate) fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch) {
-        fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
-            assert_eq!(v.len(), order.len());
-            tmp.clear();
-            // the gather is the costly part (random reads); the indexed parallel
-            // extend writes in place into the kept capacity
-            let src = &*v;
-            tmp.par_extend(
-                order
-                    .par_iter()
-                    .with_min_len(4096)
-                    .map(|&o| src[o as usize]),
-            );
-            // the buffers trade places instead of copying back: every array of a
-            // type passes through the one scratch buffer, all of them hold n
-            std::mem::swap(v, tmp);
-        }
+        use reorder as apply;
         let s = scratch;
         apply(&mut self.id, order, &mut s.u32s);
         apply(&mut self.body, order, &mut s.u32s);
@@ -226,4 +211,22 @@ impl ParticleStore {
         }
         e
     }
+}
+
+/// `v` reordered by `order` (new index k takes old index order[k]) through
+/// `tmp`, which takes v's old buffer: every array of a type can pass through
+/// one scratch buffer without allocating once all of them hold n.
+pub(crate) fn reorder<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
+    assert_eq!(v.len(), order.len());
+    tmp.clear();
+    // the gather is the costly part (random reads); the indexed parallel
+    // extend writes in place into the kept capacity
+    let src = &*v;
+    tmp.par_extend(
+        order
+            .par_iter()
+            .with_min_len(4096)
+            .map(|&o| src[o as usize]),
+    );
+    std::mem::swap(v, tmp);
 }

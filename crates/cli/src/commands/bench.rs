@@ -125,6 +125,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 /// Peak resident memory of this process (VmHWM), MiB.
+/// Seconds per stage for the JSON, with the caller's output time.
+fn stage_seconds(
+    sim: &dem::Simulation,
+    output_s: f64,
+) -> serde_json::Map<String, serde_json::Value> {
+    dem::timing::STAGES
+        .iter()
+        .map(|&st| {
+            let v = if st == dem::timing::Stage::Output {
+                output_s
+            } else {
+                sim.timers.seconds(st)
+            };
+            (st.name().to_string(), serde_json::json!(v))
+        })
+        .collect()
+}
+
 /// The stage timings table (with the caller's output time) on stderr.
 fn print_timings(sim: &dem::Simulation, output_s: f64) {
     let mut t = sim.timers.clone();

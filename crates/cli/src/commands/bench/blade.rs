@@ -312,15 +312,7 @@ pub fn run(a: BladeArgs) -> anyhow::Result<()> {
         super::print_timings(&sim, output_s);
     }
     let win = window_mean(&samples, WINDOW_S.0, WINDOW_S.1);
-    let mut stage_s = serde_json::Map::new();
-    for st in dem::timing::STAGES {
-        let v = if st == dem::timing::Stage::Output {
-            output_s
-        } else {
-            sim.timers.seconds(st)
-        };
-        stage_s.insert(st.name().to_string(), serde_json::json!(v));
-    }
+    let stage_s = super::stage_seconds(&sim, output_s);
     let readme_windows: Vec<serde_json::Value> = README_WINDOWS_S
         .iter()
         .map(|&(lo, hi)| {

@@ -83,10 +83,9 @@ pub fn run(a: TillageArgs) -> anyhow::Result<()> {
     if a.timings {
         super::print_timings(&sim, 0.0);
     }
-    let mut stage_s = serde_json::Map::new();
+    let stage_s = super::stage_seconds(&sim, 0.0);
     let mut stage_ns = serde_json::Map::new();
     for st in dem::timing::STAGES {
-        stage_s.insert(st.name().into(), serde_json::json!(sim.timers.seconds(st)));
         let (_, unit) = st.work_unit(&sim.timers.work);
         stage_ns.insert(
             st.name().into(),

@@ -123,14 +123,7 @@ impl BatchedBlocks<'_, '_> {
         let params = s.materials.pair(mat_i, s.mat[j] as usize);
         let jkr = params.surface_energy_j_per_m2 != 0.0;
         let apart = if jkr {
-            // beyond any cut-off (see the scalar path)
-            ri <= 1.0
-                && rj <= 1.0
-                && spheres_apart(
-                    dist2,
-                    ri + 0.5 * s.cohesive_gap_bound_m,
-                    rj + 0.5 * s.cohesive_gap_bound_m,
-                )
+            s.beyond_cohesive_reach(dist2, ri, rj)
         } else {
             spheres_apart(dist2, ri, rj)
         };

@@ -7,7 +7,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use crate::clump::NO_CLUMP;
-use crate::contact::geometry::SphereState;
+use crate::contact::geometry::{spheres_apart, SphereState};
 use crate::contact::{ContactModels, StoredHistory};
 use crate::material::MaterialTable;
 use crate::neighbor::{self, PairEntry};
@@ -140,6 +140,19 @@ impl<'a> PairStage<'a> {
             j_side: Disjoint::new(b.j_side),
             sums: Disjoint::new(b.sums),
         }
+    }
+
+    /// Whether a cohesive pair with radii `ri`, `rj` at squared distance
+    /// `dist2` is beyond every JKR cut-off: its gap exceeds
+    /// `cohesive_gap_bound_m` (half of it added to each radius), which bounds
+    /// the reach for radii up to 1 m. `evaluate` would give it zero forces and
+    /// a cleared history, so the stage treats it as apart: its zero shares are
+    /// not added, which keeps every sum's bits (the sums start at +0, and IEEE
+    /// addition gives −0 only from two −0 terms).
+    #[inline]
+    pub(super) fn beyond_cohesive_reach(&self, dist2: f64, ri: f64, rj: f64) -> bool {
+        let half = 0.5 * self.cohesive_gap_bound_m;
+        ri <= 1.0 && rj <= 1.0 && spheres_apart(dist2, ri + half, rj + half)
     }
 
     /// Gravity on particle `i`: it acts once on a clump's body, not on its members.

@@ -92,21 +92,8 @@ pub(super) unsafe fn scalar_particle(
             continue;
         }
         if params.surface_energy_j_per_m2 != 0.0
-            && body_i.radius_m <= 1.0
-            && s.rad[j] <= 1.0
-            && spheres_apart(
-                dist2,
-                body_i.radius_m + 0.5 * s.cohesive_gap_bound_m,
-                s.rad[j] + 0.5 * s.cohesive_gap_bound_m,
-            )
+            && s.beyond_cohesive_reach(dist2, body_i.radius_m, s.rad[j])
         {
-            // The gap exceeds the bound (half of it added to each radius), so
-            // the pair is beyond any JKR cut-off: `evaluate` would return zero
-            // forces and a cleared history. Treat it as an apart pair instead
-            // of building its kinematics: its zero shares are not added, which
-            // leaves every sum's bits as they were, because the sums start at
-            // +0 and IEEE addition gives −0 only from two −0 terms, so adding
-            // +0 never changes one.
             // SAFETY: as above
             unsafe { s.apart(k, i, j) };
             *h = StoredHistory::default();
